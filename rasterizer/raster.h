@@ -1,0 +1,456 @@
+// Tile side of the setup/tile hand-off (see setup.h): one call rasterizes one 64x64
+// tile, owned by one worker, walking every chunk's bin for the tile in chunk order and
+// each bin in order, so a pixel sees its fragments in submission order on any number of
+// threads. Per triangle, 4x4 blocks are accepted or rejected whole at their corners by
+// the integer edge functions, partial blocks get a 16-bit coverage mask, and each
+// covered block is shaded at once: 16 lanes of the fragment functor (fast path) or the
+// covered lanes one by one (reference path), then depth-tested and merged.
+//
+// Fragment pipeline per block (GL 4.5 chapters 14-17, in order): coverage ->
+// interpolation -> [early depth test] -> fragment stage -> [late depth test] ->
+// blending -> colour write masks.
+#pragma once
+
+#include <cstring>
+
+#include "rasterizer/program.h"
+#include "rasterizer/setup.h"
+#include "rasterizer/texture.h"
+
+namespace xh {
+
+// The colour and depth attachments of a pass. Colour attachment i receives fragment
+// output i (GL's draw buffers in their default order); null attachments are not written.
+struct Framebuffer {
+  Texture* color[kMaxDrawBuffers] = {};
+  Texture* depth = nullptr;
+};
+
+// Counters of one draw, summed over tiles (every tile adds its own; totals do not
+// depend on the thread count).
+struct RasterCounters {
+  uint64_t blocks = 0;              // 4x4 blocks with coverage
+  uint64_t fragments = 0;           // covered samples that reached the fragment stage
+  uint64_t early_depth_rejects = 0;  // samples rejected before shading
+};
+
+// What the tile workers read for one draw; set up by the Renderer.
+struct RasterJob {
+  const DrawState* state = nullptr;
+  const SetupParams* sp = nullptr;
+  Framebuffer fb;
+  bool depth_test = false;  // state->depth_test with a depth attachment present
+  const Chunk* chunks = nullptr;
+  size_t num_chunks = 0;
+  const float* pt = nullptr;  // post-transform vertices, sp->stride floats each
+  RasterCounters* counters = nullptr;  // one per tile
+};
+
+namespace raster_detail {
+
+inline const simd_detail::v16f kLaneX = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
+inline const simd_detail::v16f kLaneY = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
+
+XH_INLINE vfloat load_block(const float* p, int pitch) {
+  vfloat r;
+  for (int row = 0; row < 4; ++row)
+    for (int i = 0; i < 4; ++i) r.v[row * 4 + i] = p[row * pitch + i];
+  return r;
+}
+XH_INLINE vint load_block(const uint32_t* p, int pitch) {
+  vint r;
+  for (int row = 0; row < 4; ++row)
+    for (int i = 0; i < 4; ++i) r.v[row * 4 + i] = static_cast<int32_t>(p[row * pitch + i]);
+  return r;
+}
+XH_INLINE void store_block(float* p, int pitch, vfloat v, uint32_t cov) {
+  for (int i = 0; i < 16; ++i)
+    if (cov >> i & 1u) p[(i >> 2) * pitch + (i & 3)] = v[i];
+}
+XH_INLINE void store_block(uint32_t* p, int pitch, vint v, uint32_t cov) {
+  for (int i = 0; i < 16; ++i)
+    if (cov >> i & 1u) p[(i >> 2) * pitch + (i & 3)] = static_cast<uint32_t>(v[i]);
+}
+
+// GL 4.5 §17.3.6 depth comparison: "passes if the incoming value <op> stored".
+XH_INLINE vmask depth_compare(CompareFunc f, vfloat z, vfloat d) {
+  switch (f) {
+    case CompareFunc::never: return vmask(false);
+    case CompareFunc::less: return z < d;
+    case CompareFunc::equal: return z == d;
+    case CompareFunc::lequal: return z <= d;
+    case CompareFunc::greater: return z > d;
+    case CompareFunc::notequal: return z != d;
+    case CompareFunc::gequal: return z >= d;
+    case CompareFunc::always: return vmask(true);
+  }
+  return vmask(true);
+}
+
+XH_INLINE vfloat channel(const tvec4<vfloat>& c, int i) {
+  return i == 0 ? c.x : i == 1 ? c.y : i == 2 ? c.z : c.w;
+}
+
+// Blend factor for channel i (GL 4.5 Table 17.2).
+XH_INLINE vfloat blend_factor(BlendFactor f, const tvec4<vfloat>& s, const tvec4<vfloat>& d,
+                              const float* k, int i) {
+  switch (f) {
+    case BlendFactor::zero: return vfloat(0.0f);
+    case BlendFactor::one: return vfloat(1.0f);
+    case BlendFactor::src_color: return channel(s, i);
+    case BlendFactor::one_minus_src_color: return vfloat(1.0f) - channel(s, i);
+    case BlendFactor::dst_color: return channel(d, i);
+    case BlendFactor::one_minus_dst_color: return vfloat(1.0f) - channel(d, i);
+    case BlendFactor::src_alpha: return s.w;
+    case BlendFactor::one_minus_src_alpha: return vfloat(1.0f) - s.w;
+    case BlendFactor::dst_alpha: return d.w;
+    case BlendFactor::one_minus_dst_alpha: return vfloat(1.0f) - d.w;
+    case BlendFactor::constant_color: return vfloat(k[i]);
+    case BlendFactor::one_minus_constant_color: return vfloat(1.0f - k[i]);
+  }
+  return vfloat(1.0f);
+}
+
+// Blending (GL 4.5 §17.3.8), per channel: the RGB factors and equation for channels 0-2,
+// the alpha ones for channel 3.
+XH_INLINE tvec4<vfloat> blend(const BlendState& b, const float* k, const tvec4<vfloat>& s,
+                              const tvec4<vfloat>& d) {
+  vfloat r[4];
+  for (int i = 0; i < 4; ++i) {
+    const BlendEquation eq = i < 3 ? b.eq_rgb : b.eq_alpha;
+    const vfloat sc = channel(s, i), dc = channel(d, i);
+    if (eq == BlendEquation::min) { r[i] = min(sc, dc); continue; }
+    if (eq == BlendEquation::max) { r[i] = max(sc, dc); continue; }
+    const vfloat sf = blend_factor(i < 3 ? b.src_rgb : b.src_alpha, s, d, k, i);
+    const vfloat df = blend_factor(i < 3 ? b.dst_rgb : b.dst_alpha, s, d, k, i);
+    const vfloat st = sc * sf, dt = dc * df;
+    r[i] = eq == BlendEquation::add ? st + dt : eq == BlendEquation::subtract ? st - dt : dt - st;
+  }
+  return tvec4<vfloat>(r[0], r[1], r[2], r[3]);
+}
+
+XH_INLINE vfloat saturate(vfloat c) {  // NaN -> 0, as float_to_unorm8
+  return select(c > vfloat(0.0f), select(c < vfloat(1.0f), c, vfloat(1.0f)), vfloat(0.0f));
+}
+XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate(c) * 255.0f + 0.5f); }
+XH_INLINE vfloat from_unorm8(vint v) { return to_float(v & vint(255)) / 255.0f; }
+
+// Output merge of colour output j into one attachment for the covered lanes `cov`.
+template <int N>
+XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
+                           const FragmentOutputs<vfloat, N>& out, int bx, int by, uint32_t cov) {
+  const BlendState& bs = job.state->blend[j];
+  const ColorMask& cm = job.state->color_mask[j];
+  const size_t base = static_cast<size_t>(by) * tex.pitch() + bx;
+  const int pitch = tex.pitch();
+  switch (tex.format()) {
+    case Format::rgba8: {
+      uint32_t* p = tex.texels<uint32_t>() + base;
+      const vint dst = load_block(p, pitch);
+      tvec4<vfloat> src = out.color[j];
+      if (bs.enable) {
+        // Fixed-point targets: source, destination and factors are clamped to [0, 1].
+        src = tvec4<vfloat>(saturate(src.x), saturate(src.y), saturate(src.z), saturate(src.w));
+        const tvec4<vfloat> d(from_unorm8(dst), from_unorm8(dst >> 8), from_unorm8(dst >> 16),
+                              from_unorm8(dst >> 24));
+        src = blend(bs, job.state->blend_color, src, d);
+      }
+      vint packed = to_unorm8(src.x) | to_unorm8(src.y) << 8 | to_unorm8(src.z) << 16 |
+                    to_unorm8(src.w) << 24;
+      const uint32_t wm = (cm.r ? 0xFFu : 0u) | (cm.g ? 0xFF00u : 0u) | (cm.b ? 0xFF0000u : 0u) |
+                          (cm.a ? 0xFF000000u : 0u);
+      if (wm != 0xFFFFFFFFu) {
+        packed = (packed & vint(static_cast<int32_t>(wm))) | (dst & vint(static_cast<int32_t>(~wm)));
+      }
+      store_block(p, pitch, packed, cov);
+      break;
+    }
+    case Format::rgba32f: {
+      float* p = tex.texels<float>() + base * 4;
+      tvec4<vfloat> d;
+      for (int i = 0; i < 16; ++i) {
+        const float* t = p + ((i >> 2) * pitch + (i & 3)) * 4;
+        d.x.set(i, t[0]); d.y.set(i, t[1]); d.z.set(i, t[2]); d.w.set(i, t[3]);
+      }
+      const tvec4<vfloat> s = bs.enable ? blend(bs, job.state->blend_color, out.color[j], d)
+                                        : out.color[j];
+      for (int i = 0; i < 16; ++i) {
+        if (!(cov >> i & 1u)) continue;
+        float* t = p + ((i >> 2) * pitch + (i & 3)) * 4;
+        if (cm.r) t[0] = s.x[i];
+        if (cm.g) t[1] = s.y[i];
+        if (cm.b) t[2] = s.z[i];
+        if (cm.a) t[3] = s.w[i];
+      }
+      break;
+    }
+    case Format::r32f: {
+      if (!cm.r) break;
+      float* p = tex.texels<float>() + base;
+      vfloat s = out.color[j].x;
+      if (bs.enable) {
+        const vfloat d = load_block(p, pitch);
+        // Missing channels read as (g, b, a) = (0, 0, 1), as GL's texture swizzle of R formats.
+        s = blend(bs, job.state->blend_color, out.color[j], tvec4<vfloat>(d, 0.0f, 0.0f, 1.0f)).x;
+      }
+      store_block(p, pitch, s, cov);
+      break;
+    }
+    case Format::r32ui: {
+      // Integer targets are never blended (GL 4.5 §17.3.8).
+      if (cm.r) store_block(tex.texels<uint32_t>() + base, pitch, out.ucolor[j], cov);
+      break;
+    }
+    case Format::depth32f: break;  // refused as a colour attachment by the Renderer
+  }
+}
+
+// One triangle's varyings, ready to interpolate: value at v[0] and the differences to
+// v[1] and v[2]; flat components hold the provoking vertex's value in f0.
+template <int K>
+struct TriVaryings {
+  float f0[K > 0 ? K : 1], d1[K > 0 ? K : 1], d2[K > 0 ? K : 1];
+};
+
+// Shades one 4x4 block of triangle t with coverage `cov` (bit i = lane i).
+template <class P, bool Scalar>
+XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& t,
+                           const TriVaryings<float_count<P::template Varyings>()>& tv, int bx,
+                           int by, uint32_t cov, RasterCounters& counters) {
+  using V = typename P::template Varyings<vfloat>;
+  using Vs = typename P::template Varyings<float>;
+  constexpr int K = float_count<P::template Varyings>();
+  constexpr int N = program_outputs<P>();
+  constexpr bool early = !program_discards<P>() && !program_writes_depth<P>();
+  const DrawState& st = *job.state;
+
+  const vfloat fx = vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX);
+  const vfloat fy = vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY);
+  const vfloat dx = fx - t.ox, dy = fy - t.oy;
+  const vfloat l1 = vfloat(t.l1a) * dx + vfloat(t.l1b) * dy;
+  const vfloat l2 = vfloat(t.l2a) * dx + vfloat(t.l2b) * dy;
+  // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
+  vfloat z = vfloat(t.z0) + vfloat(t.dzdx) * dx + vfloat(t.dzdy) * dy;
+  z = saturate(z);
+
+  float* depth = nullptr;
+  int dpitch = 0;
+  if (job.depth_test) {
+    dpitch = job.fb.depth->pitch();
+    depth = job.fb.depth->texels<float>() + static_cast<size_t>(by) * dpitch + bx;
+  }
+  if constexpr (early) {
+    if (job.depth_test) {
+      // Early depth test: the fragment stage can neither discard nor change depth, so
+      // testing first gives the same result and skips hidden fragments.
+      const vfloat d = load_block(depth, dpitch);
+      const uint32_t pass = depth_compare(st.depth_func, z, d).bits() & cov;
+      counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
+      cov = pass;
+      if (!cov) return;
+      if (st.depth_write) store_block(depth, dpitch, z, cov);
+    }
+  }
+  counters.blocks += 1;
+  counters.fragments += __builtin_popcount(cov);
+
+  // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9): 1/w is linear in window
+  // space; the weights of v[1] and v[2] are l_k q_k / (sum of l q).
+  const vfloat q = vfloat(t.q[0]) + l1 * (t.q[1] - t.q[0]) + l2 * (t.q[2] - t.q[0]);
+  const vfloat r = vfloat(1.0f) / q;
+  const vfloat p1 = l1 * t.q[1] * r, p2 = l2 * t.q[2] * r;
+
+  V vary;
+  FragmentInputs<vfloat, V> gl;
+  if constexpr (K > 0) {
+    vfloat* vl = reinterpret_cast<vfloat*>(&vary);
+    for (int k = 0; k < K; ++k) {
+      switch (program_interpolation<P>(k)) {
+        case Interp::smooth: vl[k] = vfloat(tv.f0[k]) + p1 * tv.d1[k] + p2 * tv.d2[k]; break;
+        case Interp::noperspective: vl[k] = vfloat(tv.f0[k]) + l1 * tv.d1[k] + l2 * tv.d2[k]; break;
+        case Interp::flat: vl[k] = vfloat(tv.f0[k]); break;
+      }
+    }
+    if constexpr (program_uses_derivatives<P>()) {
+      // Fine derivatives (GLSL 4.50 §8.14.1): differences within the 2x2 quad, helper
+      // lanes included; the left/bottom pixel of a pair gets the same value as its neighbour.
+      vfloat* ddx = reinterpret_cast<vfloat*>(&gl.dFdx);
+      vfloat* ddy = reinterpret_cast<vfloat*>(&gl.dFdy);
+      const simd_detail::v16i xi = __builtin_convertvector(kLaneX, simd_detail::v16i);
+      const simd_detail::v16i yi = __builtin_convertvector(kLaneY, simd_detail::v16i);
+      const vmask right = vmask((xi & 1) != 0), top = vmask((yi & 1) != 0);
+      for (int k = 0; k < K; ++k) {
+        const vfloat sx = quad_swap_x(vl[k]), sy = quad_swap_y(vl[k]);
+        ddx[k] = select(right, vl[k] - sx, sx - vl[k]);
+        ddy[k] = select(top, vl[k] - sy, sy - vl[k]);
+      }
+    }
+  }
+  gl.gl_FragCoord = tvec4<vfloat>(fx, fy, z, q);
+  gl.gl_FrontFacing = t.front;
+  gl.gl_PrimitiveID = static_cast<int>(t.prim_id);
+
+  FragmentOutputs<vfloat, N> out;
+  out.gl_FragDepth = z;
+  if constexpr (!Scalar) {
+    prog.fragment(vary, gl, out);
+    if constexpr (program_discards<P>()) cov &= ~out.discarded.bits();
+  } else {
+    // Reference path: the same inputs, one covered lane at a time through fragment<float>.
+    for (int i = 0; i < 16; ++i) {
+      if (!(cov >> i & 1u)) continue;
+      Vs vs;
+      FragmentInputs<float, Vs> g;
+      if constexpr (K > 0) {
+        float* vsf = reinterpret_cast<float*>(&vs);
+        const vfloat* vl = reinterpret_cast<const vfloat*>(&vary);
+        float* gx = reinterpret_cast<float*>(&g.dFdx);
+        float* gy = reinterpret_cast<float*>(&g.dFdy);
+        const vfloat* ddx = reinterpret_cast<const vfloat*>(&gl.dFdx);
+        const vfloat* ddy = reinterpret_cast<const vfloat*>(&gl.dFdy);
+        for (int k = 0; k < K; ++k) {
+          vsf[k] = vl[k][i];
+          gx[k] = ddx[k][i];
+          gy[k] = ddy[k][i];
+        }
+      }
+      g.gl_FragCoord = tvec4<float>(fx[i], fy[i], z[i], q[i]);
+      g.gl_FrontFacing = gl.gl_FrontFacing;
+      g.gl_PrimitiveID = gl.gl_PrimitiveID;
+      FragmentOutputs<float, N> o;
+      o.gl_FragDepth = z[i];
+      prog.fragment(vs, g, o);
+      if (o.discarded) {
+        cov &= ~(1u << i);
+        continue;
+      }
+      for (int j = 0; j < N; ++j) {
+        out.color[j].x.set(i, o.color[j].x);
+        out.color[j].y.set(i, o.color[j].y);
+        out.color[j].z.set(i, o.color[j].z);
+        out.color[j].w.set(i, o.color[j].w);
+        out.ucolor[j].set(i, o.ucolor[j]);
+      }
+      out.gl_FragDepth.set(i, o.gl_FragDepth);
+    }
+  }
+  if (!cov) return;
+
+  if constexpr (!early) {
+    if (job.depth_test) {
+      const vfloat zf = program_writes_depth<P>() ? saturate(out.gl_FragDepth) : z;
+      const vfloat d = load_block(depth, dpitch);
+      cov &= depth_compare(st.depth_func, zf, d).bits();
+      if (!cov) return;
+      if (st.depth_write) store_block(depth, dpitch, zf, cov);
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+    if (Texture* tex = job.fb.color[j]) merge_color<N>(job, j, *tex, out, bx, by, cov);
+  }
+}
+
+// Lanes of a block whose pixel lies in [x0, x1] x [y0, y1].
+XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
+  uint32_t cols = 0, m = 0;
+  for (int i = 0; i < 4; ++i) cols |= (bx + i >= x0 && bx + i <= x1 ? 1u : 0u) << i;
+  for (int j = 0; j < 4; ++j) m |= (by + j >= y0 && by + j <= y1 ? cols : 0u) << (4 * j);
+  return m;
+}
+
+template <class P, bool Scalar>
+XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const Chunk& chunk,
+                               const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
+                               RasterCounters& counters) {
+  constexpr int K = float_count<P::template Varyings>();
+  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
+  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  if (x0 > x1 || y0 > y1) return;
+
+  TriVaryings<K> tv;
+  if constexpr (K > 0) {
+    const int stride = job.sp->stride;
+    auto vertex = [&](uint32_t ref) -> const float* {
+      return ref & kClippedVertex
+                 ? chunk.clipped.data() + static_cast<size_t>(ref & ~kClippedVertex) * stride
+                 : job.pt + static_cast<size_t>(ref) * stride;
+    };
+    const float* a = vertex(t.v[0]) + 4;
+    const float* b = vertex(t.v[1]) + 4;
+    const float* c = vertex(t.v[2]) + 4;
+    const float* pv = job.pt + static_cast<size_t>(t.provoking) * stride + 4;
+    for (int k = 0; k < K; ++k) {
+      if (program_interpolation<P>(k) == Interp::flat) {
+        tv.f0[k] = pv[k];
+        tv.d1[k] = tv.d2[k] = 0.0f;
+      } else {
+        tv.f0[k] = a[k];
+        tv.d1[k] = b[k] - a[k];
+        tv.d2[k] = c[k] - a[k];
+      }
+    }
+  }
+
+  // Edge offsets of the 16 lanes from the block's first sample, and the spans of each
+  // edge over a block (for whole-block accept/reject at the corners).
+  int64_t off[3][16];
+  int64_t lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 16; ++i) {
+      off[k][i] = int64_t(t.A[k]) * ((i & 3) * kSubpixels) + int64_t(t.B[k]) * ((i >> 2) * kSubpixels);
+    }
+    const int64_t ax = int64_t(t.A[k]) * 3 * kSubpixels, by3 = int64_t(t.B[k]) * 3 * kSubpixels;
+    lo[k] = std::min<int64_t>(ax, 0) + std::min<int64_t>(by3, 0);
+    hi[k] = std::max<int64_t>(ax, 0) + std::max<int64_t>(by3, 0);
+  }
+  for (int by = y0 & ~3; by <= y1; by += 4) {
+    for (int bx = x0 & ~3; bx <= x1; bx += 4) {
+      const int64_t sx = int64_t(bx) * kSubpixels + kSubpixels / 2;
+      const int64_t sy = int64_t(by) * kSubpixels + kSubpixels / 2;
+      uint32_t cov = rect_mask(bx, by, x0, y0, x1, y1);
+      for (int k = 0; k < 3 && cov; ++k) {
+        const int64_t e = int64_t(t.A[k]) * sx + int64_t(t.B[k]) * sy + t.C[k];
+        if (e + hi[k] < 0) { cov = 0; break; }  // whole block outside this edge
+        if (e + lo[k] >= 0) continue;          // whole block inside this edge
+        uint32_t m = 0;
+        for (int i = 0; i < 16; ++i) m |= (e + off[k][i] >= 0 ? 1u : 0u) << i;
+        cov &= m;
+      }
+      if (cov) shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+    }
+  }
+}
+
+template <class P, bool Scalar>
+XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
+  const SetupParams& sp = *job.sp;
+  const int tx = tile % sp.tiles_x, ty = tile / sp.tiles_x;
+  const int rx0 = std::max(tx * kTileSize, sp.area_x0);
+  const int ry0 = std::max(ty * kTileSize, sp.area_y0);
+  const int rx1 = std::min(tx * kTileSize + kTileSize - 1, sp.area_x1);
+  const int ry1 = std::min(ty * kTileSize + kTileSize - 1, sp.area_y1);
+  if (rx0 > rx1 || ry0 > ry1) return;
+  RasterCounters& counters = job.counters[tile];
+  for (size_t c = 0; c < job.num_chunks; ++c) {
+    const Chunk& chunk = job.chunks[c];
+    for (uint32_t index : chunk.bins[tile]) {
+      raster_triangle<P, Scalar>(job, prog, chunk, chunk.tris[index], rx0, ry0, rx1, ry1, counters);
+    }
+  }
+}
+
+// The same body compiled twice: for any x86-64, and for AVX-512 machines (chosen at run
+// time). `flatten` inlines the program's stages into each, so its lane code is compiled
+// for that ISA too. Both give the same bits: every operation is IEEE-exact per lane.
+template <class P, bool Scalar>
+__attribute__((flatten)) void raster_tile_generic(const RasterJob& job, const P& prog, int tile) {
+  raster_tile_body<P, Scalar>(job, prog, tile);
+}
+template <class P, bool Scalar>
+__attribute__((flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) void raster_tile_avx512(
+    const RasterJob& job, const P& prog, int tile) {
+  raster_tile_body<P, Scalar>(job, prog, tile);
+}
+
+}  // namespace raster_detail
+}  // namespace xh

@@ -1,0 +1,145 @@
+// The program-independent parts of a draw (see renderer.h): checks, assembly, setup.
+#include "rasterizer/renderer.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+namespace xh {
+
+bool cpu_has_avx512() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+  }();
+  return has;
+}
+
+Renderer::Renderer(int threads) : pool_(threads) {
+  isa_ = cpu_has_avx512() ? Isa::avx512 : Isa::generic;
+}
+
+void Renderer::set_isa(Isa isa) {
+  if (isa == Isa::automatic) {
+    isa_ = cpu_has_avx512() ? Isa::avx512 : Isa::generic;
+  } else if (isa == Isa::avx512 && !cpu_has_avx512()) {
+    throw Error("renderer: this processor has no AVX-512 (F, BW, DQ, VL)");
+  } else {
+    isa_ = isa;
+  }
+}
+
+void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffer& fb,
+                          Topology mode, int outputs, int& width, int& height) const {
+  const std::string where(call);
+  if (static_cast<unsigned>(mode) > static_cast<unsigned>(Topology::triangle_fan)) {
+    throw Error(where + ": unknown primitive mode " + std::to_string(static_cast<int>(mode)));
+  }
+  if (mode == Topology::points || mode == Topology::lines || mode == Topology::line_strip) {
+    throw Error(where + ": points and lines are not rasterized by this version (triangles only)");
+  }
+  width = height = 0;
+  auto attach = [&](const Texture* t, const std::string& name) {
+    if (!t) return;
+    if (t->empty()) throw Error(where + ": " + name + " is an empty texture");
+    if (width == 0) {
+      width = t->width();
+      height = t->height();
+    } else if (t->width() != width || t->height() != height) {
+      throw Error(where + ": " + name + " is " + std::to_string(t->width()) + "x" +
+                  std::to_string(t->height()) + ", other attachments are " +
+                  std::to_string(width) + "x" + std::to_string(height));
+    }
+  };
+  for (int i = 0; i < kMaxDrawBuffers; ++i) {
+    const Texture* t = fb.color[i];
+    if (!t) continue;
+    const std::string name = "colour attachment " + std::to_string(i);
+    if (is_depth(t->format())) {
+      throw Error(where + ": " + name + " has the depth format " + format_name(t->format()));
+    }
+    attach(t, name);
+  }
+  if (fb.depth) {
+    if (fb.depth->format() != Format::depth32f) {
+      throw Error(where + ": depth attachment has the colour format " +
+                  format_name(fb.depth->format()));
+    }
+    attach(fb.depth, "depth attachment");
+  }
+  if (width == 0) throw Error(where + ": the framebuffer has no attachment");
+  (void)outputs;  // attachments beyond the program's outputs are left untouched, as in GL
+  if (s.viewport.width <= 0 || s.viewport.height <= 0 || s.viewport.width > kMaxTextureSize ||
+      s.viewport.height > kMaxTextureSize) {
+    throw Error(where + ": viewport size " + std::to_string(s.viewport.width) + "x" +
+                std::to_string(s.viewport.height) + " is outside 1.." +
+                std::to_string(kMaxTextureSize));
+  }
+  if (std::abs(s.viewport.x) > kMaxTextureSize || std::abs(s.viewport.y) > kMaxTextureSize) {
+    throw Error(where + ": viewport origin " + std::to_string(s.viewport.x) + "," +
+                std::to_string(s.viewport.y) + " is outside +-" + std::to_string(kMaxTextureSize));
+  }
+  if (s.scissor.enable && (s.scissor.width < 0 || s.scissor.height < 0)) {
+    throw Error(where + ": negative scissor size");
+  }
+  if (!std::isfinite(s.depth_near) || !std::isfinite(s.depth_far)) {
+    throw Error(where + ": depth range is not finite");
+  }
+  if (s.polygon_offset && (!std::isfinite(s.offset_factor) || !std::isfinite(s.offset_units))) {
+    throw Error(where + ": polygon offset is not finite");
+  }
+}
+
+void Renderer::setup_phase(const DrawState& state, Topology mode, const VertexSource& src,
+                           const SetupParams& sp) {
+  // Plain triangle lists are read straight from the source; other topologies (and
+  // restart) are assembled first, in order, into triangles of three vertex ids.
+  const bool direct = mode == Topology::triangles && !src.restart;
+  size_t prims;
+  if (direct) {
+    prims = src.size() / 3;
+  } else {
+    assemble_triangles(mode, src, tris_);
+    prims = tris_.size() / 3;
+  }
+  (void)state;
+  last_.primitives_in = prims;
+  const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
+  const size_t per_chunk =
+      std::max<size_t>(1024, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
+  num_chunks_ = (prims + per_chunk - 1) / per_chunk;
+  if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
+  const float* pt = pt_.data();
+  const int stride = sp.stride;
+  pool_.parallel_for(num_chunks_, [&](size_t c, int) {
+    Chunk& chunk = chunks_[c];
+    reset_chunk(chunk, static_cast<int>(tiles));
+    const size_t b = c * per_chunk, e = std::min(prims, b + per_chunk);
+    for (size_t p = b; p < e; ++p) {
+      uint32_t v0, v1, v2;
+      if (direct) {
+        v0 = src.at(3 * p);
+        v1 = src.at(3 * p + 1);
+        v2 = src.at(3 * p + 2);
+      } else {
+        v0 = tris_[3 * p];
+        v1 = tris_[3 * p + 1];
+        v2 = tris_[3 * p + 2];
+      }
+      setup_triangle(pt + size_t(v0) * stride, pt + size_t(v1) * stride, pt + size_t(v2) * stride,
+                     v0, v1, v2, static_cast<uint32_t>(p), sp, chunk);
+    }
+  });
+}
+
+void Renderer::finish_stats(size_t tiles) {
+  for (size_t c = 0; c < num_chunks_; ++c) last_.triangles_setup += chunks_[c].tris.size();
+  for (size_t t = 0; t < tiles; ++t) {
+    last_.blocks += counters_[t].blocks;
+    last_.fragments += counters_[t].fragments;
+    last_.early_depth_rejects += counters_[t].early_depth_rejects;
+  }
+}
+
+}  // namespace xh

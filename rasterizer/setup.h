@@ -1,0 +1,89 @@
+// Setup side of the hand-off between setup and the tile workers (cf. Mesa's
+// lp_setup.h / lp_scene.h): primitives are clipped, projected, snapped, culled and turned
+// into SetupTri records, then binned into the screen tiles their bounding box touches.
+// Writers: one setup job per chunk of consecutive primitives, each into its own Chunk.
+// Readers: the tile workers (raster.h), each tile reading every chunk's bin for that
+// tile in chunk order and each bin in order, so primitives reach a tile in submission
+// order whatever the thread count.
+//
+// Numbers, stated once:
+// - Window coordinates are snapped to 1/256 pixel (8 sub-pixel bits, GL_SUBPIXEL_BITS = 8)
+//   and held as 32-bit integers; edge functions are evaluated exactly in 64-bit integers.
+// - x and y are clipped to a guard band of +-2^15 pixels (so |coordinate| < 2^23 in fixed
+//   point and differences fit 2^24); near and far are clipped exactly (GL 4.5 §13.5).
+// - Pixel centres are at (x + 1/2, y + 1/2) with y up (GL 4.5 §14.6.1).
+// - Fill rule: a centre exactly on an edge belongs to the triangle if that edge is a top
+//   edge (horizontal, interior below it) or a left edge (interior to its right), in GL's
+//   y-up window coordinates. So a centre on an edge shared by two triangles is drawn once.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rasterizer/program.h"
+#include "rasterizer/state.h"
+
+namespace xh {
+
+inline constexpr int kSubpixelBits = 8;
+inline constexpr int kSubpixels = 1 << kSubpixelBits;
+inline constexpr int kTileSize = 64;       // pixels; a multiple of the 4x4 block
+inline constexpr int kGuardBand = 1 << 15;  // pixels either side of the origin
+inline constexpr uint32_t kClippedVertex = 0x80000000u;  // vertex ref bit: Chunk::clipped
+
+// One triangle ready to rasterize. Edge k is opposite vertex k; vertices are in
+// counter-clockwise window order (a clockwise triangle has v[1] and v[2] swapped).
+struct SetupTri {
+  int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
+  int64_t C[3];        // fill-rule bias folded in: a sample is inside iff E_k >= 0 for all k
+  int32_t x0, y0, x1, y1;    // pixel-centre bounding box, inclusive, inside the render area
+  float ox, oy;              // window position of v[0]: the origin of the planes below
+  float l1a, l1b, l2a, l2b;  // screen-space barycentrics: l1 = l1a dx + l1b dy, ...
+  float z0, dzdx, dzdy;      // window depth plane, polygon offset included in z0
+  float q[3];                // 1/w_clip per vertex
+  uint32_t v[3];             // vertex refs: post-transform index, or kClippedVertex | i
+  uint32_t provoking;        // post-transform index of the provoking (last) vertex
+  uint32_t prim_id;          // gl_PrimitiveID
+  bool front;                // gl_FrontFacing
+};
+
+// Per chunk of primitives: its setup output and its bins. Reused from frame to frame
+// (vectors keep their capacity: no allocation per frame once warm).
+struct Chunk {
+  std::vector<SetupTri> tris;
+  std::vector<float> clipped;  // vertices made by clipping, `stride` floats each
+  std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
+  std::vector<float> scratch;  // clipper polygons
+};
+
+// Everything setup needs to know about the draw and the target.
+struct SetupParams {
+  // Viewport transform (GL 4.5 §13.6.1) and depth range.
+  double vp_x = 0, vp_y = 0, vp_w = 0, vp_h = 0;
+  double depth_near = 0, depth_far = 1;
+  // Render area: pixels inside viewport, scissor and framebuffer, inclusive.
+  int area_x0 = 0, area_y0 = 0, area_x1 = -1, area_y1 = -1;
+  CullFace cull = CullFace::none;
+  FrontFace front_face = FrontFace::ccw;
+  bool polygon_offset = false;
+  float offset_factor = 0, offset_units = 0;
+  int stride = 4;           // floats per post-transform vertex: 4 (gl_Position) + varyings
+  const Interp* interp = nullptr;  // qualifier per varying float (stride - 4 of them)
+  int tiles_x = 0, tiles_y = 0;
+  // Guard-band clip planes in NDC: x <= gx1 w, x >= gx0 w, same for y.
+  double gx0 = -1, gx1 = 1, gy0 = -1, gy1 = 1;
+};
+
+SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, int stride,
+                              const Interp* interp);
+
+// Clips, sets up and bins one input triangle (post-transform vertices p0, p1, p2 with
+// refs r0..r2; r2's vertex provokes). Appends 0..n SetupTris to `chunk`.
+void setup_triangle(const float* p0, const float* p1, const float* p2, uint32_t r0,
+                    uint32_t r1, uint32_t r2, uint32_t prim_id, const SetupParams& sp,
+                    Chunk& chunk);
+
+// Resets a chunk for a new draw with `tiles` bins.
+void reset_chunk(Chunk& chunk, int tiles);
+
+}  // namespace xh

@@ -1,0 +1,221 @@
+// The SIMD lane types of the fast shading path: 16 floats (one 4x4 pixel block, or 16
+// vertices) processed at once. Shader functors are templates over their number type;
+// `float` is the reference path and `vfloat` the fast one (DESIGN.md, "Speed").
+//
+// Why GCC vector extensions and not std::experimental::simd: they compile to one zmm
+// register under AVX-512 and to four xmm registers on a baseline x86-64, with the
+// same IEEE semantics per lane, and `?:`, comparisons and conversions are built in. Every
+// operation here is correctly rounded (+ - * / sqrt) or exact (floor, min, compares),
+// so a lane gives the same bits as the scalar `float` code in glsl.h: that is the
+// contract that lets the scalar path be an exact oracle for this one.
+//
+// Lane order inside a 4x4 block is row-major: lane = 4*y + x (y counted upward, as
+// gl_FragCoord). The 2x2 quads that derivatives need are lanes {0,1,4,5}, {2,3,6,7},
+// {8,9,12,13}, {10,11,14,15}; the horizontal neighbour of lane i is i^1, the vertical i^4.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+namespace xh {
+
+inline constexpr int kLanes = 16;
+
+namespace simd_detail {
+typedef float v16f __attribute__((vector_size(64)));
+typedef int32_t v16i __attribute__((vector_size(64)));
+}  // namespace simd_detail
+
+#define XH_INLINE inline __attribute__((always_inline))
+
+struct vmask;
+struct vint;
+
+// 16 floats. Implicitly built from a float (broadcast), so `x * 2.0f` reads like GLSL.
+struct vfloat {
+  simd_detail::v16f v;
+  XH_INLINE vfloat() : v{} {}
+  XH_INLINE vfloat(float s) : v(simd_detail::v16f{} + s) {}  // NOLINT: broadcast, as GLSL
+  XH_INLINE explicit vfloat(simd_detail::v16f x) : v(x) {}
+  XH_INLINE float operator[](int i) const { return v[i]; }
+  XH_INLINE void set(int i, float s) { v[i] = s; }
+  XH_INLINE static vfloat load(const float* p) {
+    vfloat r;
+    std::memcpy(&r.v, p, sizeof(r.v));
+    return r;
+  }
+  XH_INLINE void store(float* p) const { std::memcpy(p, &v, sizeof(v)); }
+  XH_INLINE vfloat& operator+=(vfloat o) { v += o.v; return *this; }
+  XH_INLINE vfloat& operator-=(vfloat o) { v -= o.v; return *this; }
+  XH_INLINE vfloat& operator*=(vfloat o) { v *= o.v; return *this; }
+  XH_INLINE vfloat& operator/=(vfloat o) { v /= o.v; return *this; }
+};
+
+// A per-lane boolean: all bits set (true) or clear (false), as a GLSL bvec would be
+// held by a GPU. GLSL `if` becomes select(mask, a, b).
+struct vmask {
+  simd_detail::v16i m;
+  XH_INLINE vmask() : m{} {}
+  XH_INLINE explicit vmask(simd_detail::v16i x) : m(x) {}
+  XH_INLINE vmask(bool b) : m(simd_detail::v16i{} + (b ? -1 : 0)) {}  // NOLINT: broadcast
+  XH_INLINE bool operator[](int i) const { return m[i] != 0; }
+  XH_INLINE void set(int i, bool b) { m[i] = b ? -1 : 0; }
+  // The 16 lanes as a bit mask (bit i = lane i).
+  XH_INLINE uint32_t bits() const {
+    uint32_t b = 0;
+    for (int i = 0; i < kLanes; ++i) b |= (m[i] != 0 ? 1u : 0u) << i;
+    return b;
+  }
+  XH_INLINE static vmask from_bits(uint32_t b) {
+    const simd_detail::v16i lane = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    const simd_detail::v16i one = simd_detail::v16i{} + 1;
+    return vmask(((simd_detail::v16i{} + static_cast<int32_t>(b)) >> lane & one) == one);
+  }
+};
+
+// 16 signed 32-bit integers (GLSL int).
+struct vint {
+  simd_detail::v16i v;
+  XH_INLINE vint() : v{} {}
+  XH_INLINE vint(int32_t s) : v(simd_detail::v16i{} + s) {}  // NOLINT: broadcast
+  XH_INLINE explicit vint(simd_detail::v16i x) : v(x) {}
+  XH_INLINE int32_t operator[](int i) const { return v[i]; }
+  XH_INLINE void set(int i, int32_t s) { v[i] = s; }
+};
+
+// Arithmetic: correctly rounded, lane by lane.
+XH_INLINE vfloat operator+(vfloat a, vfloat b) { return vfloat(a.v + b.v); }
+XH_INLINE vfloat operator-(vfloat a, vfloat b) { return vfloat(a.v - b.v); }
+XH_INLINE vfloat operator*(vfloat a, vfloat b) { return vfloat(a.v * b.v); }
+XH_INLINE vfloat operator/(vfloat a, vfloat b) { return vfloat(a.v / b.v); }
+XH_INLINE vfloat operator-(vfloat a) { return vfloat(-a.v); }
+
+XH_INLINE vmask operator<(vfloat a, vfloat b) { return vmask(a.v < b.v); }
+XH_INLINE vmask operator<=(vfloat a, vfloat b) { return vmask(a.v <= b.v); }
+XH_INLINE vmask operator>(vfloat a, vfloat b) { return vmask(a.v > b.v); }
+XH_INLINE vmask operator>=(vfloat a, vfloat b) { return vmask(a.v >= b.v); }
+XH_INLINE vmask operator==(vfloat a, vfloat b) { return vmask(a.v == b.v); }
+XH_INLINE vmask operator!=(vfloat a, vfloat b) { return vmask(a.v != b.v); }
+
+XH_INLINE vmask operator&&(vmask a, vmask b) { return vmask(a.m & b.m); }
+XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(a.m | b.m); }
+XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(a.m & b.m); }
+XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(a.m | b.m); }
+XH_INLINE vmask operator!(vmask a) { return vmask(~a.m); }
+XH_INLINE bool any(vmask a) { return a.bits() != 0; }
+XH_INLINE bool all(vmask a) { return a.bits() == 0xFFFFu; }
+XH_INLINE bool any(bool a) { return a; }
+XH_INLINE bool all(bool a) { return a; }
+
+XH_INLINE vint operator+(vint a, vint b) { return vint(a.v + b.v); }
+XH_INLINE vint operator-(vint a, vint b) { return vint(a.v - b.v); }
+XH_INLINE vint operator*(vint a, vint b) { return vint(a.v * b.v); }
+XH_INLINE vint operator&(vint a, vint b) { return vint(a.v & b.v); }
+XH_INLINE vint operator|(vint a, vint b) { return vint(a.v | b.v); }
+XH_INLINE vint operator^(vint a, vint b) { return vint(a.v ^ b.v); }
+XH_INLINE vint operator<<(vint a, int s) { return vint(a.v << s); }
+XH_INLINE vint operator>>(vint a, int s) { return vint(a.v >> s); }
+XH_INLINE vmask operator<(vint a, vint b) { return vmask(a.v < b.v); }
+XH_INLINE vmask operator>(vint a, vint b) { return vmask(a.v > b.v); }
+XH_INLINE vmask operator==(vint a, vint b) { return vmask(a.v == b.v); }
+
+// select(m, a, b): a where m is true, else b (GLSL's mix(b, a, bvec) / a ternary).
+XH_INLINE vfloat select(vmask m, vfloat a, vfloat b) {
+  return vfloat(m.m != 0 ? a.v : b.v);
+}
+XH_INLINE vint select(vmask m, vint a, vint b) { return vint(m.m != 0 ? a.v : b.v); }
+XH_INLINE float select(bool m, float a, float b) { return m ? a : b; }
+XH_INLINE int32_t select(bool m, int32_t a, int32_t b) { return m ? a : b; }
+
+// Bit casts and conversions (truncation toward zero, as GLSL int(x)).
+XH_INLINE vint float_bits_to_int(vfloat a) {
+  vint r;
+  std::memcpy(&r.v, &a.v, sizeof(r.v));
+  return r;
+}
+XH_INLINE vfloat int_bits_to_float(vint a) {
+  vfloat r;
+  std::memcpy(&r.v, &a.v, sizeof(r.v));
+  return r;
+}
+XH_INLINE int32_t float_bits_to_int(float a) {
+  int32_t r;
+  std::memcpy(&r, &a, sizeof(r));
+  return r;
+}
+XH_INLINE float int_bits_to_float(int32_t a) {
+  float r;
+  std::memcpy(&r, &a, sizeof(r));
+  return r;
+}
+XH_INLINE vint to_int(vfloat a) { return vint(__builtin_convertvector(a.v, simd_detail::v16i)); }
+XH_INLINE vfloat to_float(vint a) { return vfloat(__builtin_convertvector(a.v, simd_detail::v16f)); }
+XH_INLINE int32_t to_int(float a) { return static_cast<int32_t>(a); }
+XH_INLINE float to_float(int32_t a) { return static_cast<float>(a); }
+
+// Exact functions, lane by lane. The loops vectorize to one instruction where the ISA
+// has it (vsqrtps, vrndscaleps) and stay exact where it does not.
+XH_INLINE vfloat sqrt(vfloat a) {
+  vfloat r;
+  for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_sqrtf(a.v[i]);
+  return r;
+}
+XH_INLINE vfloat floor(vfloat a) {
+  vfloat r;
+  for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_floorf(a.v[i]);
+  return r;
+}
+XH_INLINE vfloat ceil(vfloat a) {
+  vfloat r;
+  for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_ceilf(a.v[i]);
+  return r;
+}
+XH_INLINE vfloat abs(vfloat a) {
+  return int_bits_to_float(float_bits_to_int(a) & vint(0x7fffffff));
+}
+// GLSL min/max: min(x, y) = y < x ? y : x (GLSL 4.50 §8.3). Same rule on both paths,
+// so NaN handling matches too.
+XH_INLINE vfloat min(vfloat a, vfloat b) { return select(b < a, b, a); }
+XH_INLINE vfloat max(vfloat a, vfloat b) { return select(a < b, b, a); }
+
+XH_INLINE float sqrt(float a) { return __builtin_sqrtf(a); }
+XH_INLINE float floor(float a) { return __builtin_floorf(a); }
+XH_INLINE float ceil(float a) { return __builtin_ceilf(a); }
+XH_INLINE float abs(float a) { return int_bits_to_float(float_bits_to_int(a) & 0x7fffffff); }
+XH_INLINE float min(float a, float b) { return b < a ? b : a; }
+XH_INLINE float max(float a, float b) { return a < b ? b : a; }
+
+// Horizontal and vertical neighbours inside each 2x2 quad, for dFdx / dFdy.
+XH_INLINE vfloat quad_swap_x(vfloat a) {
+  const simd_detail::v16i p = {1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14};
+  return vfloat(__builtin_shuffle(a.v, p));
+}
+XH_INLINE vfloat quad_swap_y(vfloat a) {
+  const simd_detail::v16i p = {4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11};
+  return vfloat(__builtin_shuffle(a.v, p));
+}
+
+// Number-type traits: the mask and integer types that go with a float type.
+template <class T> struct number_traits;
+template <> struct number_traits<float> {
+  using mask = bool;
+  using integer = int32_t;
+  static constexpr int lanes = 1;
+};
+template <> struct number_traits<vfloat> {
+  using mask = vmask;
+  using integer = vint;
+  static constexpr int lanes = kLanes;
+};
+template <class T> using mask_t = typename number_traits<T>::mask;
+template <class T> using int_t = typename number_traits<T>::integer;
+
+// Lane access that works for both number types (lane 0 of a float is the float).
+XH_INLINE float lane(float a, int) { return a; }
+XH_INLINE float lane(vfloat a, int i) { return a[i]; }
+XH_INLINE void set_lane(float& a, int, float s) { a = s; }
+XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
+
+}  // namespace xh

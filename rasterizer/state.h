@@ -1,0 +1,106 @@
+// The fixed-function state of a draw, named after the GL calls that set it. One
+// DrawState value is everything a draw needs besides its program and buffers, so a pass
+// is reproducible from what it was given.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace xh {
+
+inline constexpr int kMaxDrawBuffers = 8;  // GL_MAX_DRAW_BUFFERS (GL 4.5 minimum)
+
+enum class Topology : uint8_t {
+  points,
+  lines,
+  line_strip,
+  triangles,
+  triangle_strip,
+  triangle_fan,
+};
+
+enum class IndexType : uint8_t { u8, u16, u32 };
+
+// glPrimitiveRestartIndex / GL_PRIMITIVE_RESTART_FIXED_INDEX (GL 4.5 §10.3.6).
+enum class PrimitiveRestart : uint8_t {
+  off,
+  fixed_index,  // the largest value of the index type restarts
+  user_index,   // DrawState::restart_index restarts
+};
+
+enum class CompareFunc : uint8_t { never, less, equal, lequal, greater, notequal, gequal, always };
+enum class CullFace : uint8_t { none, front, back, front_and_back };
+enum class FrontFace : uint8_t { ccw, cw };
+
+enum class BlendFactor : uint8_t {
+  zero,
+  one,
+  src_color,
+  one_minus_src_color,
+  dst_color,
+  one_minus_dst_color,
+  src_alpha,
+  one_minus_src_alpha,
+  dst_alpha,
+  one_minus_dst_alpha,
+  constant_color,
+  one_minus_constant_color,
+};
+enum class BlendEquation : uint8_t { add, subtract, reverse_subtract, min, max };
+
+// glBlendFuncSeparatei / glBlendEquationSeparatei for one draw buffer.
+struct BlendState {
+  bool enable = false;
+  BlendFactor src_rgb = BlendFactor::one, dst_rgb = BlendFactor::zero;
+  BlendFactor src_alpha = BlendFactor::one, dst_alpha = BlendFactor::zero;
+  BlendEquation eq_rgb = BlendEquation::add, eq_alpha = BlendEquation::add;
+
+  static BlendState alpha() {  // src-alpha / one-minus-src-alpha ("over")
+    return {true, BlendFactor::src_alpha, BlendFactor::one_minus_src_alpha,
+            BlendFactor::one, BlendFactor::one_minus_src_alpha};
+  }
+  static BlendState additive() {
+    return {true, BlendFactor::one, BlendFactor::one, BlendFactor::one, BlendFactor::one};
+  }
+};
+
+// glColorMaski: which channels of a draw buffer are written.
+struct ColorMask {
+  bool r = true, g = true, b = true, a = true;
+};
+
+struct Viewport {  // glViewport: lower-left corner and size, in pixels
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+struct Scissor {  // glScissor; disabled unless enable
+  bool enable = false;
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+struct DrawState {
+  Viewport viewport;  // a zero size is refused; use the framebuffer's size
+  float depth_near = 0.0f, depth_far = 1.0f;  // glDepthRange
+  Scissor scissor;
+
+  CullFace cull = CullFace::none;
+  FrontFace front_face = FrontFace::ccw;
+
+  bool depth_test = false;
+  CompareFunc depth_func = CompareFunc::less;
+  bool depth_write = true;
+
+  // glPolygonOffset(factor, units); GL_POLYGON_OFFSET_FILL. Applies to filled
+  // triangles only: in GL it does not apply to lines, so offset the filled pass instead.
+  bool polygon_offset = false;
+  float offset_factor = 0.0f, offset_units = 0.0f;
+
+  std::array<BlendState, kMaxDrawBuffers> blend{};
+  std::array<ColorMask, kMaxDrawBuffers> color_mask{};
+  float blend_color[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // glBlendColor
+
+  PrimitiveRestart restart = PrimitiveRestart::off;
+  uint32_t restart_index = 0xFFFFFFFFu;
+};
+
+}  // namespace xh

@@ -1,0 +1,102 @@
+// Texture storage, clears and readback (see texture.h).
+#include "rasterizer/texture.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "rasterizer/error.h"
+
+namespace xh {
+
+const char* format_name(Format f) {
+  switch (f) {
+    case Format::rgba8: return "rgba8";
+    case Format::rgba32f: return "rgba32f";
+    case Format::r32f: return "r32f";
+    case Format::r32ui: return "r32ui";
+    case Format::depth32f: return "depth32f";
+  }
+  return "unknown";
+}
+
+size_t format_bytes(Format f) { return f == Format::rgba32f ? 16 : 4; }
+
+Texture::Texture(Format format, int width, int height) : format_(format) {
+  if (width <= 0 || height <= 0 || width > kMaxTextureSize || height > kMaxTextureSize) {
+    throw Error("texture: size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is outside 1.." + std::to_string(kMaxTextureSize));
+  }
+  if (static_cast<unsigned>(format) > static_cast<unsigned>(Format::depth32f)) {
+    throw Error("texture: unsupported format " + std::to_string(static_cast<int>(format)));
+  }
+  width_ = width;
+  height_ = height;
+  pitch_ = (width + 3) & ~3;
+  rows_ = (height + 3) & ~3;
+  data_.assign(static_cast<size_t>(pitch_) * rows_ * format_bytes(format), std::byte{0});
+}
+
+void Texture::clear(const glm::vec4& c) {
+  const size_t n = static_cast<size_t>(pitch_) * rows_;
+  switch (format_) {
+    case Format::rgba8: {
+      const uint32_t v = float_to_unorm8(c.r) | float_to_unorm8(c.g) << 8 |
+                         float_to_unorm8(c.b) << 16 | float_to_unorm8(c.a) << 24;
+      std::fill_n(texels<uint32_t>(), n, v);
+      break;
+    }
+    case Format::rgba32f: std::fill_n(texels<glm::vec4>(), n, c); break;
+    case Format::r32f: std::fill_n(texels<float>(), n, c.r); break;
+    default: throw Error(std::string("texture: clear(color) on a ") + format_name(format_) + " texture");
+  }
+}
+
+void Texture::clear_uint(uint32_t value) {
+  if (format_ != Format::r32ui) {
+    throw Error(std::string("texture: clear_uint on a ") + format_name(format_) + " texture");
+  }
+  std::fill_n(texels<uint32_t>(), static_cast<size_t>(pitch_) * rows_, value);
+}
+
+void Texture::clear_depth(float depth) {
+  if (format_ != Format::depth32f) {
+    throw Error(std::string("texture: clear_depth on a ") + format_name(format_) + " texture");
+  }
+  const float d = depth > 0.0f ? (depth < 1.0f ? depth : 1.0f) : 0.0f;
+  std::fill_n(texels<float>(), static_cast<size_t>(pitch_) * rows_, d);
+}
+
+glm::vec4 Texture::read(int x, int y) const {
+  const size_t i = static_cast<size_t>(y) * pitch_ + x;
+  switch (format_) {
+    case Format::rgba8: {
+      const uint32_t v = texels<uint32_t>()[i];
+      return glm::vec4(v & 255u, v >> 8 & 255u, v >> 16 & 255u, v >> 24) / 255.0f;
+    }
+    case Format::rgba32f: return texels<glm::vec4>()[i];
+    case Format::r32f: return glm::vec4(texels<float>()[i], 0.0f, 0.0f, 1.0f);
+    case Format::r32ui: return glm::vec4(static_cast<float>(texels<uint32_t>()[i]), 0.0f, 0.0f, 1.0f);
+    case Format::depth32f: return glm::vec4(texels<float>()[i], 0.0f, 0.0f, 1.0f);
+  }
+  return glm::vec4(0.0f);
+}
+
+uint32_t Texture::read_uint(int x, int y) const {
+  return texels<uint32_t>()[static_cast<size_t>(y) * pitch_ + x];
+}
+
+float Texture::read_depth(int x, int y) const {
+  return texels<float>()[static_cast<size_t>(y) * pitch_ + x];
+}
+
+std::vector<std::byte> Texture::bytes() const {
+  const size_t row = static_cast<size_t>(width_) * format_bytes(format_);
+  const size_t pitch_bytes = static_cast<size_t>(pitch_) * format_bytes(format_);
+  std::vector<std::byte> out(row * height_);
+  for (int y = 0; y < height_; ++y) {
+    std::memcpy(out.data() + row * y, data_.data() + pitch_bytes * y, row);
+  }
+  return out;
+}
+
+}  // namespace xh

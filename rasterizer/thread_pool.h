@@ -1,0 +1,66 @@
+// A persistent pool of worker threads for the pipeline's parallel phases (vertex
+// stage, setup and binning, tile rasterization).
+//
+// Why our own and not oneTBB: the determinism contract is tested at exact thread counts
+// (1, 2 and 16 on a 2-core machine), which TBB's arenas cap at the hardware's
+// concurrency unless a process-wide global_control is raised; the phases index
+// per-worker scratch (bins, clipped vertices) by a worker id that must stay below the
+// pool size; and a frame runs several short phases, where a spin-then-sleep wake costs
+// microseconds. Threads are created once, never per pass (DESIGN.md measured per-pass
+// creation making 2 threads slower than 1 at 512x512).
+//
+// Who calls: the Renderer, from one thread at a time. Work items are claimed from an
+// atomic counter, so which worker runs which item varies; every phase writes its
+// results per item and merges them in item order, so the output never depends on it.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace xh {
+
+class ThreadPool {
+ public:
+  // threads: total workers including the calling thread; 0 = hardware concurrency.
+  explicit ThreadPool(int threads = 0);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int size() const { return size_; }
+
+  // Runs f(item, worker) for every item in [0, count), worker in [0, size()), and returns
+  // when all are done. The caller is worker 0.
+  template <class F> void parallel_for(size_t count, F&& f) {
+    if (count == 0) return;
+    if (size_ == 1 || count == 1) {
+      for (size_t i = 0; i < count; ++i) f(i, 0);
+      return;
+    }
+    run(count, [](void* ctx, size_t i, int w) { (*static_cast<F*>(ctx))(i, w); }, &f);
+  }
+
+ private:
+  using Fn = void (*)(void*, size_t, int);
+  void run(size_t count, Fn fn, void* ctx);
+  void worker_main(int id);
+  void drain(int worker);
+
+  int size_ = 1;
+  std::vector<std::thread> threads_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<size_t> next_{0};
+  std::atomic<int> busy_{0};
+  size_t count_ = 0;
+  Fn fn_ = nullptr;
+  void* ctx_ = nullptr;
+  bool stop_ = false;
+};
+
+}  // namespace xh
