@@ -20,17 +20,20 @@ find_package(Threads REQUIRED)
 # Warnings and the determinism contract (DESIGN.md), as an INTERFACE target every
 # project target links. No -ffast-math anywhere; no FMA contraction, so a*b+c rounds
 # twice on every machine and the float and SIMD shader paths give the same bits.
-# -fno-math-errno only lets sqrt/floor inline; it changes no result.
+# -fno-math-errno only lets sqrt/floor inline; it changes no result. (Do not add
+# -fno-fast-math: it switches math-errno back on.)
 # -Werror=double-promotion: `x * 0.5` would compute in double on the float path and
 # in float on the SIMD path; write `0.5f`.
 add_library(crosshatch_flags INTERFACE)
 target_compile_options(crosshatch_flags INTERFACE
   -Wall -Wextra -Wshadow -Wdouble-promotion -Werror=double-promotion
   -Wno-psabi
-  -ffp-contract=off -fno-math-errno -fno-fast-math
+  -ffp-contract=off -fno-math-errno
   $<$<CONFIG:Release>:-O3>)
 
 add_subdirectory(rasterizer)
+add_subdirectory(io)
+add_subdirectory(npr)
 add_subdirectory(apps)
 
 if(CROSSHATCH_BUILD_TESTS)

@@ -51,25 +51,30 @@ namespace raster_detail {
 inline const simd_detail::v16f kLaneX = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 inline const simd_detail::v16f kLaneY = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
+// A 4x4 block of 32-bit texels <-> 16 lanes (row-major, bottom row first). Whole rows
+// are read and written: a block never straddles a tile, and every tile is owned by one
+// worker, so rewriting a texel with its own value races with nobody.
 XH_INLINE vfloat load_block(const float* p, int pitch) {
   vfloat r;
-  for (int row = 0; row < 4; ++row)
-    for (int i = 0; i < 4; ++i) r.v[row * 4 + i] = p[row * pitch + i];
+  float* d = reinterpret_cast<float*>(&r.v);
+  for (int row = 0; row < 4; ++row) std::memcpy(d + row * 4, p + row * pitch, 16);
   return r;
 }
 XH_INLINE vint load_block(const uint32_t* p, int pitch) {
   vint r;
-  for (int row = 0; row < 4; ++row)
-    for (int i = 0; i < 4; ++i) r.v[row * 4 + i] = static_cast<int32_t>(p[row * pitch + i]);
+  int32_t* d = reinterpret_cast<int32_t*>(&r.v);
+  for (int row = 0; row < 4; ++row) std::memcpy(d + row * 4, p + row * pitch, 16);
   return r;
 }
 XH_INLINE void store_block(float* p, int pitch, vfloat v, uint32_t cov) {
-  for (int i = 0; i < 16; ++i)
-    if (cov >> i & 1u) p[(i >> 2) * pitch + (i & 3)] = v[i];
+  if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load_block(p, pitch));
+  const float* s = reinterpret_cast<const float*>(&v.v);
+  for (int row = 0; row < 4; ++row) std::memcpy(p + row * pitch, s + row * 4, 16);
 }
 XH_INLINE void store_block(uint32_t* p, int pitch, vint v, uint32_t cov) {
-  for (int i = 0; i < 16; ++i)
-    if (cov >> i & 1u) p[(i >> 2) * pitch + (i & 3)] = static_cast<uint32_t>(v[i]);
+  if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load_block(p, pitch));
+  const int32_t* s = reinterpret_cast<const int32_t*>(&v.v);
+  for (int row = 0; row < 4; ++row) std::memcpy(p + row * pitch, s + row * 4, 16);
 }
 
 // GL 4.5 §17.3.6 depth comparison: "passes if the incoming value <op> stored".
@@ -391,31 +396,48 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const Chunk&
     }
   }
 
-  // Edge offsets of the 16 lanes from the block's first sample, and the spans of each
-  // edge over a block (for whole-block accept/reject at the corners).
-  int64_t off[3][16];
+  // Spans of each edge function over a block's 16 samples, for whole-block
+  // accept/reject at the corners; `narrow` when every partial block's values fit 32 bits.
   int64_t lo[3], hi[3];
+  bool narrow = true;
   for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 16; ++i) {
-      off[k][i] = int64_t(t.A[k]) * ((i & 3) * kSubpixels) + int64_t(t.B[k]) * ((i >> 2) * kSubpixels);
-    }
     const int64_t ax = int64_t(t.A[k]) * 3 * kSubpixels, by3 = int64_t(t.B[k]) * 3 * kSubpixels;
     lo[k] = std::min<int64_t>(ax, 0) + std::min<int64_t>(by3, 0);
     hi[k] = std::max<int64_t>(ax, 0) + std::max<int64_t>(by3, 0);
+    narrow = narrow && hi[k] - lo[k] < (int64_t(1) << 30);
   }
+  const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
+  const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
   for (int by = y0 & ~3; by <= y1; by += 4) {
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
       const int64_t sx = int64_t(bx) * kSubpixels + kSubpixels / 2;
       const int64_t sy = int64_t(by) * kSubpixels + kSubpixels / 2;
       uint32_t cov = rect_mask(bx, by, x0, y0, x1, y1);
-      for (int k = 0; k < 3 && cov; ++k) {
+      simd_detail::v16i inside = simd_detail::v16i{} - 1;
+      bool partial = false;
+      for (int k = 0; k < 3; ++k) {
         const int64_t e = int64_t(t.A[k]) * sx + int64_t(t.B[k]) * sy + t.C[k];
         if (e + hi[k] < 0) { cov = 0; break; }  // whole block outside this edge
         if (e + lo[k] >= 0) continue;          // whole block inside this edge
-        uint32_t m = 0;
-        for (int i = 0; i < 16; ++i) m |= (e + off[k][i] >= 0 ? 1u : 0u) << i;
-        cov &= m;
+        partial = true;
+        if (narrow) {
+          // Here -hi <= e < -lo, so e and every lane's value fit 32 bits.
+          const simd_detail::v16i ev = simd_detail::v16i{} + static_cast<int32_t>(e) +
+                                       lane_x * t.A[k] + lane_y * t.B[k];
+          const simd_detail::v16i ok = ev >= 0;
+          inside = inside & ok;
+        } else {
+          uint32_t m = 0;
+          for (int i = 0; i < 16; ++i) {
+            const int64_t v = e + int64_t(t.A[k]) * ((i & 3) * kSubpixels) +
+                              int64_t(t.B[k]) * ((i >> 2) * kSubpixels);
+            m |= (v >= 0 ? 1u : 0u) << i;
+          }
+          const vmask mm = vmask::from_bits(m);
+          inside = inside & mm.m;
+        }
       }
+      if (cov && partial) cov &= vmask(inside).bits();
       if (cov) shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
     }
   }
@@ -430,13 +452,14 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   const int rx1 = std::min(tx * kTileSize + kTileSize - 1, sp.area_x1);
   const int ry1 = std::min(ty * kTileSize + kTileSize - 1, sp.area_y1);
   if (rx0 > rx1 || ry0 > ry1) return;
-  RasterCounters& counters = job.counters[tile];
+  RasterCounters counters;  // local: neighbouring tiles' counters share cache lines
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     for (uint32_t index : chunk.bins[tile]) {
       raster_triangle<P, Scalar>(job, prog, chunk, chunk.tris[index], rx0, ry0, rx1, ry1, counters);
     }
   }
+  job.counters[tile] = counters;
 }
 
 // The same body compiled twice: for any x86-64, and for AVX-512 machines (chosen at run

@@ -111,7 +111,16 @@ void Renderer::setup_phase(const DrawState& state, Topology mode, const VertexSo
   num_chunks_ = (prims + per_chunk - 1) / per_chunk;
   if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
   const float* pt = pt_.data();
-  const int stride = sp.stride;
+  // Project every vertex the draw shades, once.
+  const size_t lo = src.indices ? 0 : src.first;
+  const size_t hi = src.indices ? src.vertex_count : src.first + src.count;
+  if (win_.size() < hi) win_.resize(hi);
+  WinVertex* win = win_.data();
+  constexpr size_t kProjectChunk = 4096;
+  pool_.parallel_for((hi - lo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
+    const size_t b = lo + c * kProjectChunk;
+    project_vertices(pt, b, std::min(hi, b + kProjectChunk), sp, win);
+  });
   pool_.parallel_for(num_chunks_, [&](size_t c, int) {
     Chunk& chunk = chunks_[c];
     reset_chunk(chunk, static_cast<int>(tiles));
@@ -127,8 +136,7 @@ void Renderer::setup_phase(const DrawState& state, Topology mode, const VertexSo
         v1 = tris_[3 * p + 1];
         v2 = tris_[3 * p + 2];
       }
-      setup_triangle(pt + size_t(v0) * stride, pt + size_t(v1) * stride, pt + size_t(v2) * stride,
-                     v0, v1, v2, static_cast<uint32_t>(p), sp, chunk);
+      setup_triangle(pt, win, v0, v1, v2, static_cast<uint32_t>(p), sp, chunk);
     }
   });
 }

@@ -13,6 +13,7 @@
 // (T = float), the reference. Everything else is shared, and both give identical bytes.
 #pragma once
 
+#include <chrono>
 #include <cstring>
 #include <span>
 #include <vector>
@@ -41,6 +42,8 @@ struct DrawStats {
   uint64_t blocks = 0;
   uint64_t fragments = 0;
   uint64_t early_depth_rejects = 0;
+  // Wall time of each phase, in seconds (the only numbers here that vary run to run).
+  double seconds_vertex = 0, seconds_setup = 0, seconds_raster = 0;
 };
 
 class Renderer {
@@ -93,6 +96,7 @@ class Renderer {
   ShadingPath path_ = ShadingPath::simd;
   Isa isa_ = Isa::generic;
   std::vector<float> pt_;          // post-transform vertices
+  std::vector<WinVertex> win_;     // the same, projected and snapped
   std::vector<uint8_t> referenced_;
   std::vector<uint32_t> tris_;     // assembled triangles (strips, fans, restart)
   std::vector<Chunk> chunks_;
@@ -226,12 +230,16 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
 
   const int stride = 4 + K;
   if (pt_.size() < vertices.size() * stride) pt_.resize(vertices.size() * stride);
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
   vertex_stage(program, vertices.data(), src, stride);
+  const auto t1 = clock::now();
 
   Interp interp[K > 0 ? K : 1];
   for (int k = 0; k < K; ++k) interp[k] = program_interpolation<P>(k);
   const SetupParams sp = make_setup_params(state, width, height, stride, interp);
   setup_phase(state, mode, src, sp);
+  const auto t2 = clock::now();
 
   RasterJob job;
   job.state = &state;
@@ -252,6 +260,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     else if (wide) raster_tile_avx512<P, false>(job, program, static_cast<int>(tile));
     else raster_tile_generic<P, false>(job, program, static_cast<int>(tile));
   });
+  const auto t3 = clock::now();
+  last_.seconds_vertex = std::chrono::duration<double>(t1 - t0).count();
+  last_.seconds_setup = std::chrono::duration<double>(t2 - t1).count();
+  last_.seconds_raster = std::chrono::duration<double>(t3 - t2).count();
   finish_stats(tiles);
 }
 

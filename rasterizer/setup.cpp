@@ -61,11 +61,9 @@ void intersect(const float* in, const float* out, double din, double dout, const
   }
 }
 
-// A projected, snapped vertex.
-struct WinVertex {
-  int32_t X, Y;  // window position, sub-pixel units
-  double z;      // window depth
-  float q;       // 1/w_clip
+// A projected vertex of a triangle being set up, with its ref.
+struct SetupVertex {
+  WinVertex w;
   uint32_t ref;
 };
 
@@ -75,7 +73,7 @@ inline int64_t floor_div(int64_t a, int64_t b) {
   return q;
 }
 
-WinVertex project(const float* v, uint32_t ref, const SetupParams& sp) {
+WinVertex project(const float* v, const SetupParams& sp) {
   const double w = double(v[3]);
   const double nx = double(v[0]) / w, ny = double(v[1]) / w, nz = double(v[2]) / w;
   // Viewport transform (GL 4.5 §13.6.1).
@@ -84,16 +82,24 @@ WinVertex project(const float* v, uint32_t ref, const SetupParams& sp) {
   const double zw = nz * ((sp.depth_far - sp.depth_near) * 0.5) + (sp.depth_near + sp.depth_far) * 0.5;
   constexpr double lim = double(kGuardBand) * kSubpixels;
   WinVertex r;
+  r.outcode = 0;
+  if (!(w > 0.0) || !std::isfinite(xw) || !std::isfinite(yw) || !std::isfinite(zw)) {
+    r.X = r.Y = 0;  // outside the near plane: never used unclipped
+    r.z = 0.0f;
+    r.q = 0.0f;
+    return r;
+  }
   r.X = static_cast<int32_t>(std::clamp(std::floor(xw * kSubpixels + 0.5), -lim, lim));
   r.Y = static_cast<int32_t>(std::clamp(std::floor(yw * kSubpixels + 0.5), -lim, lim));
-  r.z = zw;
+  r.z = static_cast<float>(zw);
   r.q = static_cast<float>(1.0 / w);
-  r.ref = ref;
   return r;
 }
 
-void setup_window_triangle(WinVertex a, WinVertex b, WinVertex c, uint32_t provoking,
+void setup_window_triangle(SetupVertex sa, SetupVertex sb, SetupVertex sc, uint32_t provoking,
                            uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  const WinVertex& a = sa.w;
+  WinVertex b = sb.w, c = sc.w;
   int64_t area2 = int64_t(b.X - a.X) * (c.Y - a.Y) - int64_t(c.X - a.X) * (b.Y - a.Y);
   if (area2 == 0) return;  // zero area: no sample can be inside
   const bool ccw = area2 > 0;
@@ -104,9 +110,11 @@ void setup_window_triangle(WinVertex a, WinVertex b, WinVertex c, uint32_t provo
   if (sp.cull == CullFace::back && !front) return;
   if (!ccw) {
     std::swap(b, c);
+    std::swap(sb.ref, sc.ref);
     area2 = -area2;
   }
   const WinVertex* v[3] = {&a, &b, &c};
+  const uint32_t refs[3] = {sa.ref, sb.ref, sc.ref};
 
   SetupTri t;
   int32_t minX = std::min({a.X, b.X, c.X}), maxX = std::max({a.X, b.X, c.X});
@@ -133,17 +141,17 @@ void setup_window_triangle(WinVertex a, WinVertex b, WinVertex c, uint32_t provo
   }
 
   const double inv = 1.0 / kSubpixels;
-  const double D = double(area2) * inv * inv;
+  const double inv_D = 1.0 / (double(area2) * inv * inv);
   const double x10 = (b.X - a.X) * inv, y10 = (b.Y - a.Y) * inv;
   const double x20 = (c.X - a.X) * inv, y20 = (c.Y - a.Y) * inv;
-  const double l1a = y20 / D, l1b = -x20 / D, l2a = -y10 / D, l2b = x10 / D;
+  const double l1a = y20 * inv_D, l1b = -x20 * inv_D, l2a = -y10 * inv_D, l2b = x10 * inv_D;
   t.ox = static_cast<float>(a.X * inv);
   t.oy = static_cast<float>(a.Y * inv);
   t.l1a = static_cast<float>(l1a);
   t.l1b = static_cast<float>(l1b);
   t.l2a = static_cast<float>(l2a);
   t.l2b = static_cast<float>(l2b);
-  const double dz1 = b.z - a.z, dz2 = c.z - a.z;
+  const double dz1 = double(b.z) - double(a.z), dz2 = double(c.z) - double(a.z);
   const double dzdx = l1a * dz1 + l2a * dz2, dzdy = l1b * dz1 + l2b * dz2;
   double z0 = a.z;
   if (sp.polygon_offset) {
@@ -151,7 +159,7 @@ void setup_window_triangle(WinVertex a, WinVertex b, WinVertex c, uint32_t provo
     // smallest resolvable difference; for a float depth buffer r = 2^(e - 23) with e the
     // exponent of the primitive's largest depth.
     const double m = std::max(std::abs(dzdx), std::abs(dzdy));
-    const double zmax = std::max({std::abs(a.z), std::abs(b.z), std::abs(c.z)});
+    const double zmax = std::max({std::abs(double(a.z)), std::abs(double(b.z)), std::abs(double(c.z))});
     int e = 0;
     std::frexp(zmax, &e);  // zmax = f 2^e, f in [0.5, 1): IEEE exponent is e - 1
     const double r = zmax > 0.0 ? std::ldexp(1.0, e - 1 - 23) : std::ldexp(1.0, -149);
@@ -162,7 +170,7 @@ void setup_window_triangle(WinVertex a, WinVertex b, WinVertex c, uint32_t provo
   t.dzdy = static_cast<float>(dzdy);
   for (int k = 0; k < 3; ++k) {
     t.q[k] = v[k]->q;
-    t.v[k] = v[k]->ref;
+    t.v[k] = refs[k];
   }
   t.provoking = provoking;
   t.prim_id = prim_id;
@@ -246,21 +254,36 @@ void reset_chunk(Chunk& chunk, int tiles) {
   for (int i = 0; i < tiles; ++i) chunk.bins[i].clear();
 }
 
-void setup_triangle(const float* p0, const float* p1, const float* p2, uint32_t r0,
-                    uint32_t r1, uint32_t r2, uint32_t prim_id, const SetupParams& sp,
-                    Chunk& chunk) {
+void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
+                      WinVertex* win) {
+  for (size_t i = begin; i < end; ++i) {
+    const float* v = pt + i * sp.stride;
+    // Non-finite, or w = 0 at the eye point (inside every plane yet not projectable).
+    if (!finite4(v) || !(v[3] > 0.0f || outcode(v, sp) != 0)) {
+      win[i] = WinVertex{0, 0, 0.0f, 0.0f, kNonFinite};
+      continue;
+    }
+    const unsigned code = outcode(v, sp);
+    win[i] = code ? WinVertex{0, 0, 0.0f, 0.0f, code} : project(v, sp);
+  }
+}
+
+void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                    uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode, c2 = win[r2].outcode;
   // Non-finite positions have no defined window position: the primitive is dropped.
-  if (!finite4(p0) || !finite4(p1) || !finite4(p2)) return;
-  const unsigned c0 = outcode(p0, sp), c1 = outcode(p1, sp), c2 = outcode(p2, sp);
+  if ((c0 | c1 | c2) & kNonFinite) return;
   if (c0 & c1 & c2) return;  // entirely outside one plane
   if ((c0 | c1 | c2) == 0) {
-    setup_window_triangle(project(p0, r0, sp), project(p1, r1, sp), project(p2, r2, sp), r2,
-                          prim_id, sp, chunk);
+    setup_window_triangle({win[r0], r0}, {win[r1], r1}, {win[r2], r2}, r2, prim_id, sp, chunk);
     return;
   }
+  const int stride = sp.stride;
+  const float* p0 = pt + size_t(r0) * stride;
+  const float* p1 = pt + size_t(r1) * stride;
+  const float* p2 = pt + size_t(r2) * stride;
 
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
-  const int stride = sp.stride;
   const size_t need = size_t(kMaxPolygon) * kPlanes * stride;
   if (chunk.scratch.size() < need) chunk.scratch.resize(need);
   float* fresh = chunk.scratch.data();  // storage for vertices made by clipping
@@ -295,7 +318,7 @@ void setup_triangle(const float* p0, const float* p1, const float* p2, uint32_t 
   }
   if (n < 3) return;
 
-  WinVertex w[kMaxPolygon];
+  SetupVertex w[kMaxPolygon];
   for (int i = 0; i < n; ++i) {
     const PolyVertex& pv = buf[cur][i];
     if (!(pv.data[3] > 0.0f)) return;  // only the eye point itself can get here
@@ -305,7 +328,8 @@ void setup_triangle(const float* p0, const float* p1, const float* p2, uint32_t 
       ref = kClippedVertex | static_cast<uint32_t>(chunk.clipped.size() / stride);
       chunk.clipped.insert(chunk.clipped.end(), pv.data, pv.data + stride);
     }
-    w[i] = project(pv.data, ref, sp);
+    // Corners that survived clipping project exactly as in project_vertices.
+    w[i] = {project(pv.data, sp), ref};
   }
   // The clipped polygon is convex: a fan from its first vertex. Every piece keeps the
   // primitive's id and provoking vertex.

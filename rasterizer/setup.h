@@ -77,11 +77,25 @@ struct SetupParams {
 SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, int stride,
                               const Interp* interp);
 
-// Clips, sets up and bins one input triangle (post-transform vertices p0, p1, p2 with
-// refs r0..r2; r2's vertex provokes). Appends 0..n SetupTris to `chunk`.
-void setup_triangle(const float* p0, const float* p1, const float* p2, uint32_t r0,
-                    uint32_t r1, uint32_t r2, uint32_t prim_id, const SetupParams& sp,
-                    Chunk& chunk);
+// A post-transform vertex after the perspective divide and viewport transform, snapped,
+// with its clip outcode: computed once per vertex (project_vertices), not once per
+// triangle that uses it. Two triangles sharing a vertex see the same bits.
+struct WinVertex {
+  int32_t X, Y;      // window position, sub-pixel units
+  float z;           // window depth
+  float q;           // 1/w_clip
+  uint32_t outcode;  // bit p: outside clip plane p; kNonFinite: a coordinate is NaN or inf
+};
+inline constexpr uint32_t kNonFinite = 1u << 31;
+
+// Fills win[v] for every vertex v in [begin, end) of the post-transform buffer `pt`.
+void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
+                      WinVertex* win);
+
+// Clips, sets up and bins one input triangle (post-transform vertices r0, r1, r2; r2
+// provokes). Appends 0..n SetupTris to `chunk`.
+void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                    uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
 
 // Resets a chunk for a new draw with `tiles` bins.
 void reset_chunk(Chunk& chunk, int tiles);

@@ -62,16 +62,22 @@ struct vmask {
   XH_INLINE vmask(bool b) : m(simd_detail::v16i{} + (b ? -1 : 0)) {}  // NOLINT: broadcast
   XH_INLINE bool operator[](int i) const { return m[i] != 0; }
   XH_INLINE void set(int i, bool b) { m[i] = b ? -1 : 0; }
-  // The 16 lanes as a bit mask (bit i = lane i).
+  // The 16 lanes as a bit mask (bit i = lane i): lane weights, then an OR tree of
+  // shuffles (a handful of instructions, not 16 extracts).
   XH_INLINE uint32_t bits() const {
-    uint32_t b = 0;
-    for (int i = 0; i < kLanes; ++i) b |= (m[i] != 0 ? 1u : 0u) << i;
-    return b;
+    using simd_detail::v16i;
+    const v16i w = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
+    v16i t = m & w;
+    t |= __builtin_shuffle(t, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+    t |= __builtin_shuffle(t, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+    t |= __builtin_shuffle(t, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+    t |= __builtin_shuffle(t, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+    return static_cast<uint32_t>(t[0]);
   }
   XH_INLINE static vmask from_bits(uint32_t b) {
-    const simd_detail::v16i lane = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-    const simd_detail::v16i one = simd_detail::v16i{} + 1;
-    return vmask(((simd_detail::v16i{} + static_cast<int32_t>(b)) >> lane & one) == one);
+    using simd_detail::v16i;
+    const v16i w = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
+    return vmask(((v16i{} + static_cast<int32_t>(b)) & w) != 0);
   }
 };
 

@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_pipeline PRIVATE crosshatch_io crosshatch_npr benchmark::benchmark crosshatch_flags)

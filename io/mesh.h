@@ -1,0 +1,22 @@
+// A triangle mesh as the loaders and built-in models hand it to the filters: positions,
+// normals and uvs per vertex, and a 32-bit triangle list. Counter-clockwise triangles
+// face the viewer (GL's default glFrontFace).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace xh {
+
+struct Mesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+  std::vector<glm::vec2> uvs;
+  std::vector<uint32_t> indices;  // three per triangle
+
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+}  // namespace xh
