@@ -211,7 +211,7 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
 }
 
 // One triangle's varyings, ready to interpolate: value at v[0] and the differences to
-// v[1] and v[2]; flat components hold the provoking vertex's value in f0.
+// v[1] and v[2]; flat components hold the provoking (last) vertex's value in f0.
 template <int K>
 struct TriVaryings {
   float f0[K > 0 ? K : 1], d1[K > 0 ? K : 1], d2[K > 0 ? K : 1];
@@ -232,10 +232,8 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   const vfloat fx = vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX);
   const vfloat fy = vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY);
   const vfloat dx = fx - t.ox, dy = fy - t.oy;
-  const vfloat l1 = vfloat(t.l1a) * dx + vfloat(t.l1b) * dy;
-  const vfloat l2 = vfloat(t.l2a) * dx + vfloat(t.l2b) * dy;
   // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
-  vfloat z = vfloat(t.z0) + vfloat(t.dzdx) * dx + vfloat(t.dzdy) * dy;
+  vfloat z = vfloat(t.z[0]) + vfloat(t.z[1]) * dx + vfloat(t.z[2]) * dy;
   z = saturate(z);
 
   float* depth = nullptr;
@@ -259,11 +257,13 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   counters.blocks += 1;
   counters.fragments += __builtin_popcount(cov);
 
-  // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9): 1/w is linear in window
-  // space; the weights of v[1] and v[2] are l_k q_k / (sum of l q).
-  const vfloat q = vfloat(t.q[0]) + l1 * (t.q[1] - t.q[0]) + l2 * (t.q[2] - t.q[0]);
+  // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9) from the homogeneous planes
+  // (setup.h): a_k = b_k / w, 1/w = sum a_k, so b_k = a_k / (1/w).
+  const vfloat a1 = vfloat(t.a1[0]) + vfloat(t.a1[1]) * dx + vfloat(t.a1[2]) * dy;
+  const vfloat a2 = vfloat(t.a2[0]) + vfloat(t.a2[1]) * dx + vfloat(t.a2[2]) * dy;
+  const vfloat q = vfloat(t.q[0]) + vfloat(t.q[1]) * dx + vfloat(t.q[2]) * dy;
   const vfloat r = vfloat(1.0f) / q;
-  const vfloat p1 = l1 * t.q[1] * r, p2 = l2 * t.q[2] * r;
+  const vfloat p1 = a1 * r, p2 = a2 * r;
 
   V vary;
   FragmentInputs<vfloat, V> gl;
@@ -272,7 +272,9 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     for (int k = 0; k < K; ++k) {
       switch (program_interpolation<P>(k)) {
         case Interp::smooth: vl[k] = vfloat(tv.f0[k]) + p1 * tv.d1[k] + p2 * tv.d2[k]; break;
-        case Interp::noperspective: vl[k] = vfloat(tv.f0[k]) + l1 * tv.d1[k] + l2 * tv.d2[k]; break;
+        case Interp::noperspective:  // window-space weights: a_k w_k
+          vl[k] = vfloat(tv.f0[k]) + a1 * t.w1 * tv.d1[k] + a2 * t.w2 * tv.d2[k];
+          break;
         case Interp::flat: vl[k] = vfloat(tv.f0[k]); break;
       }
     }
@@ -364,8 +366,7 @@ XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
 }
 
 template <class P, bool Scalar>
-XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const Chunk& chunk,
-                               const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
+XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
                                RasterCounters& counters) {
   constexpr int K = float_count<P::template Varyings>();
   const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
@@ -374,16 +375,11 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const Chunk&
 
   TriVaryings<K> tv;
   if constexpr (K > 0) {
-    const int stride = job.sp->stride;
-    auto vertex = [&](uint32_t ref) -> const float* {
-      return ref & kClippedVertex
-                 ? chunk.clipped.data() + static_cast<size_t>(ref & ~kClippedVertex) * stride
-                 : job.pt + static_cast<size_t>(ref) * stride;
-    };
-    const float* a = vertex(t.v[0]) + 4;
-    const float* b = vertex(t.v[1]) + 4;
-    const float* c = vertex(t.v[2]) + 4;
-    const float* pv = job.pt + static_cast<size_t>(t.provoking) * stride + 4;
+    const size_t stride = static_cast<size_t>(job.sp->stride);
+    const float* a = job.pt + t.v[0] * stride + 4;
+    const float* b = job.pt + t.v[1] * stride + 4;
+    const float* c = job.pt + t.v[2] * stride + 4;
+    const float* pv = c;  // the last vertex provokes (GL 4.5 §13.4)
     for (int k = 0; k < K; ++k) {
       if (program_interpolation<P>(k) == Interp::flat) {
         tv.f0[k] = pv[k];
@@ -456,7 +452,7 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     for (uint32_t index : chunk.bins[tile]) {
-      raster_triangle<P, Scalar>(job, prog, chunk, chunk.tris[index], rx0, ry0, rx1, ry1, counters);
+      raster_triangle<P, Scalar>(job, prog, chunk.tris[index], rx0, ry0, rx1, ry1, counters);
     }
   }
   job.counters[tile] = counters;

@@ -235,9 +235,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   vertex_stage(program, vertices.data(), src, stride);
   const auto t1 = clock::now();
 
-  Interp interp[K > 0 ? K : 1];
-  for (int k = 0; k < K; ++k) interp[k] = program_interpolation<P>(k);
-  const SetupParams sp = make_setup_params(state, width, height, stride, interp);
+  const SetupParams sp = make_setup_params(state, width, height, stride);
   setup_phase(state, mode, src, sp);
   const auto t2 = clock::now();
 

@@ -15,6 +15,14 @@
 // - Fill rule: a centre exactly on an edge belongs to the triangle if that edge is a top
 //   edge (horizontal, interior below it) or a left edge (interior to its right), in GL's
 //   y-up window coordinates. So a centre on an edge shared by two triangles is drawn once.
+// - Interpolation planes come from the original, unclipped triangle by homogeneous
+//   rasterization (Olano and Greer 1997): with h_i = the vertices' homogeneous window
+//   coordinates (X w, Y w, w), a_i(X, Y) = rows of [h0 h1 h2]^-1 applied to (X, Y, 1) are
+//   b_i / w, b the triangle's own barycentrics. Then 1/w = sum a_i, perspective-correct
+//   weights are a_i / sum a_i (GL 4.5 eq. 14.9), window-space (noperspective) weights
+//   are a_i w_i, and depth is linear in window space (eq. 14.10). Clipping decides only
+//   coverage: every piece of a clipped triangle interpolates exactly as the whole would,
+//   with no attribute clipped, rounded or rebuilt from a sliver.
 #pragma once
 
 #include <cstdint>
@@ -29,31 +37,30 @@ inline constexpr int kSubpixelBits = 8;
 inline constexpr int kSubpixels = 1 << kSubpixelBits;
 inline constexpr int kTileSize = 64;       // pixels; a multiple of the 4x4 block
 inline constexpr int kGuardBand = 1 << 15;  // pixels either side of the origin
-inline constexpr uint32_t kClippedVertex = 0x80000000u;  // vertex ref bit: Chunk::clipped
 
-// One triangle ready to rasterize. Edge k is opposite vertex k; vertices are in
-// counter-clockwise window order (a clockwise triangle has v[1] and v[2] swapped).
+// One triangle (or one piece of a clipped one) ready to rasterize. Edge k is opposite
+// corner k of the piece, in counter-clockwise window order.
 struct SetupTri {
   int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
   int64_t C[3];        // fill-rule bias folded in: a sample is inside iff E_k >= 0 for all k
-  int32_t x0, y0, x1, y1;    // pixel-centre bounding box, inclusive, inside the render area
-  float ox, oy;              // window position of v[0]: the origin of the planes below
-  float l1a, l1b, l2a, l2b;  // screen-space barycentrics: l1 = l1a dx + l1b dy, ...
-  float z0, dzdx, dzdy;      // window depth plane, polygon offset included in z0
-  float q[3];                // 1/w_clip per vertex
-  uint32_t v[3];             // vertex refs: post-transform index, or kClippedVertex | i
-  uint32_t provoking;        // post-transform index of the provoking (last) vertex
-  uint32_t prim_id;          // gl_PrimitiveID
-  bool front;                // gl_FrontFacing
+  int32_t x0, y0, x1, y1;  // pixel-centre bounding box, inclusive, inside the render area
+  // Planes p(x, y) = p.o + p.x dx + p.y dy with (dx, dy) measured from the centre of pixel
+  // (x0, y0): small, so float evaluation keeps its precision where the pixels are.
+  float ox, oy;
+  float a1[3], a2[3];  // b_1 / w and b_2 / w of the original triangle's vertices 1 and 2
+  float q[3];          // 1/w = a0 + a1 + a2
+  float z[3];          // window depth, polygon offset included
+  float w1, w2;        // clip w of vertices 1 and 2: noperspective weights are a_k w_k
+  uint32_t v[3];       // post-transform indices of the original triangle's vertices
+  uint32_t prim_id;    // gl_PrimitiveID
+  bool front;          // gl_FrontFacing
 };
 
 // Per chunk of primitives: its setup output and its bins. Reused from frame to frame
 // (vectors keep their capacity: no allocation per frame once warm).
 struct Chunk {
   std::vector<SetupTri> tris;
-  std::vector<float> clipped;  // vertices made by clipping, `stride` floats each
   std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
-  std::vector<float> scratch;  // clipper polygons
 };
 
 // Everything setup needs to know about the draw and the target.
@@ -68,22 +75,18 @@ struct SetupParams {
   bool polygon_offset = false;
   float offset_factor = 0, offset_units = 0;
   int stride = 4;           // floats per post-transform vertex: 4 (gl_Position) + varyings
-  const Interp* interp = nullptr;  // qualifier per varying float (stride - 4 of them)
   int tiles_x = 0, tiles_y = 0;
   // Guard-band clip planes in NDC: x <= gx1 w, x >= gx0 w, same for y.
   double gx0 = -1, gx1 = 1, gy0 = -1, gy1 = 1;
 };
 
-SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, int stride,
-                              const Interp* interp);
+SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, int stride);
 
 // A post-transform vertex after the perspective divide and viewport transform, snapped,
 // with its clip outcode: computed once per vertex (project_vertices), not once per
 // triangle that uses it. Two triangles sharing a vertex see the same bits.
 struct WinVertex {
   int32_t X, Y;      // window position, sub-pixel units
-  float z;           // window depth
-  float q;           // 1/w_clip
   uint32_t outcode;  // bit p: outside clip plane p; kNonFinite: a coordinate is NaN or inf
 };
 inline constexpr uint32_t kNonFinite = 1u << 31;
@@ -92,8 +95,8 @@ inline constexpr uint32_t kNonFinite = 1u << 31;
 void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
                       WinVertex* win);
 
-// Clips, sets up and bins one input triangle (post-transform vertices r0, r1, r2; r2
-// provokes). Appends 0..n SetupTris to `chunk`.
+// Clips, sets up and bins one input triangle (post-transform vertices r0, r1, r2).
+// Appends 0..n SetupTris to `chunk`.
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
 

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+add_executable(crosshatch_tests
+  rasterizer/test_glsl.cpp
+  rasterizer/test_fill_rules.cpp
+  rasterizer/test_interpolation.cpp
+  rasterizer/test_clipping.cpp
+  rasterizer/test_output_merge.cpp
+  rasterizer/test_assembly.cpp
+  rasterizer/test_determinism.cpp
+  rasterizer/test_errors.cpp)
+target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosshatch_tests PRIVATE crosshatch_io crosshatch_npr GTest::gtest_main crosshatch_flags)
+include(GoogleTest)
+gtest_discover_tests(crosshatch_tests DISCOVERY_TIMEOUT 60)
+
+# The command-line tool: bad options give one line and a non-zero exit, no output file.
+add_test(NAME cli.render_torus COMMAND crosshatch render --size 64x48 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_torus.ppm)
+add_test(NAME cli.unknown_option COMMAND crosshatch render --no-such-option)
+set_tests_properties(cli.unknown_option PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_size COMMAND crosshatch render --size 100000x100000 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.ppm)
+set_tests_properties(cli.bad_size PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,140 @@
+// Primitive assembly (GL 4.5 §10.1, §10.3.6): strips keep one winding, fans pivot on
+// their first vertex, every index type draws the same, primitive restart equals
+// separate draws (dEQP es3fPrimitiveRestartTests), and each referenced vertex is shaded
+// exactly once.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tests/rasterizer/helpers.h"
+
+namespace xh::test {
+namespace {
+
+// A zig-zag strip of n vertices across the window.
+std::vector<CountVertex> strip(int n, float y0 = -0.9f, float y1 = 0.9f) {
+  std::vector<CountVertex> v;
+  for (int i = 0; i < n; ++i) v.push_back(pv(-0.95f + 1.9f * (i / 2) / float((n + 1) / 2), i % 2 ? y1 : y0));
+  return v;
+}
+
+// piglit triangle-strip-adj-orientation's point, without adjacency: every triangle of a
+// strip faces the same way, so back-face culling keeps all of them or none.
+TEST(Assembly, StripTrianglesShareOneWinding) {
+  for (CullFace cull : {CullFace::back, CullFace::front}) {
+    CountTarget t(64, 32);
+    t.state.cull = cull;
+    Renderer r(1);
+    draw(r, t.state, t.fb, CountProgram{}, strip(12), Topology::triangle_strip);
+    int drawn = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 64; ++x) drawn += t.at(x, y) > 0;
+    // The strip starts clockwise (up the left side, then down to the right), so every
+    // triangle is a back face under glFrontFace(GL_CCW).
+    if (cull == CullFace::front) EXPECT_GT(drawn, 800);
+    else EXPECT_EQ(drawn, 0);
+  }
+}
+
+TEST(Assembly, PrimitiveIdsCountTrianglesInOrder) {
+  CountTarget t(64, 32);
+  Renderer r(1);
+  const auto v = strip(10);
+  draw(r, t.state, t.fb, CountProgram{}, v, Topology::triangle_strip);
+  EXPECT_EQ(r.last_draw().primitives_in, 8u);
+  std::vector<bool> seen(9, false);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x)
+      if (uint32_t id = t.id.read_uint(x, y)) seen.at(id - 1) = true;
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(seen[i]) << "primitive " << i;
+}
+
+template <class I>
+IndexBuffer make_ib(const std::vector<I>& v) {
+  IndexType type = sizeof(I) == 1 ? IndexType::u8 : sizeof(I) == 2 ? IndexType::u16 : IndexType::u32;
+  return {type, v.data(), v.size()};
+}
+
+// Draws `indices` (with restart values) in one call and the same primitives as separate
+// draws without restart; the images must be identical.
+template <class I>
+void check_restart(Topology mode, PrimitiveRestart how, uint32_t user_value) {
+  const I restart = how == PrimitiveRestart::fixed_index ? static_cast<I>(~I(0)) : static_cast<I>(user_value);
+  std::vector<CountVertex> verts;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-0.95f, 0.95f);
+  for (int i = 0; i < 40; ++i) verts.push_back(pv(u(rng), u(rng)));
+  // Runs of vertices separated by restarts: at the start, doubled, and at the end too.
+  const std::vector<std::vector<I>> runs = {{0, 1, 2, 3, 4}, {5, 6, 7}, {8, 9}, {10, 11, 12, 13, 14, 15, 16}, {17, 18, 19, 20}};
+  std::vector<I> joined = {restart};
+  for (const auto& run : runs) {
+    joined.insert(joined.end(), run.begin(), run.end());
+    joined.push_back(restart);
+    if (run.size() == 2) joined.push_back(restart);
+  }
+  CountTarget one(64, 64), separate(64, 64);
+  one.state.restart = how;
+  one.state.restart_index = user_value;
+  Renderer r(2);
+  r.draw_elements(one.state, one.fb, CountProgram{}, std::span<const CountVertex>(verts), mode, make_ib(joined));
+  uint64_t separate_prims = 0;
+  for (const auto& run : runs) {
+    r.draw_elements(separate.state, separate.fb, CountProgram{}, std::span<const CountVertex>(verts), mode, make_ib(run));
+    separate_prims += r.last_draw().primitives_in;
+  }
+  // The count image (not the id image: separate draws restart gl_PrimitiveID).
+  EXPECT_EQ(hash(one.count), hash(separate.count)) << "mode " << int(mode) << " index bytes " << sizeof(I);
+  EXPECT_GT(separate_prims, 3u);
+}
+
+TEST(Assembly, PrimitiveRestartEqualsSeparateDraws) {
+  for (Topology mode : {Topology::triangles, Topology::triangle_strip, Topology::triangle_fan}) {
+    check_restart<uint8_t>(mode, PrimitiveRestart::fixed_index, 0);
+    check_restart<uint16_t>(mode, PrimitiveRestart::fixed_index, 0);
+    check_restart<uint32_t>(mode, PrimitiveRestart::fixed_index, 0);
+    check_restart<uint16_t>(mode, PrimitiveRestart::user_index, 39);  // a real vertex id
+  }
+}
+
+TEST(Assembly, EveryIndexTypeDrawsTheSame) {
+  std::vector<CountVertex> verts = strip(16);
+  std::vector<uint8_t> i8;
+  std::vector<uint16_t> i16;
+  std::vector<uint32_t> i32;
+  for (int i = 15; i >= 0; --i) {  // reversed: not the identity order
+    i8.push_back(uint8_t(i));
+    i16.push_back(uint16_t(i));
+    i32.push_back(uint32_t(i));
+  }
+  uint64_t hashes[3];
+  int k = 0;
+  Renderer r(1);
+  for (const IndexBuffer& ib : {make_ib(i8), make_ib(i16), make_ib(i32)}) {
+    CountTarget t(64, 32);
+    r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), Topology::triangle_strip, ib);
+    hashes[k++] = hash(t.id);
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_EQ(hashes[1], hashes[2]);
+}
+
+TEST(Assembly, EachReferencedVertexIsShadedOnce) {
+  std::vector<CountVertex> verts = strip(100);
+  std::vector<uint32_t> idx;
+  for (int rep = 0; rep < 5; ++rep)
+    for (uint32_t i = 10; i < 40; ++i) idx.insert(idx.end(), {i, i + 1, i + 2});
+  CountTarget t(64, 32);
+  for (ShadingPath path : {ShadingPath::simd, ShadingPath::scalar}) {
+    Renderer r(2);
+    r.set_shading_path(path);
+    r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), Topology::triangles, make_ib(idx));
+    EXPECT_EQ(r.last_draw().vertices_shaded, 32u) << "vertices 10..41";
+    r.draw_arrays(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), Topology::triangles, 7, 30);
+    EXPECT_EQ(r.last_draw().vertices_shaded, 30u);
+    EXPECT_EQ(r.last_draw().primitives_in, 10u);
+  }
+}
+
+}  // namespace
+}  // namespace xh::test
