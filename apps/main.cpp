@@ -49,8 +49,8 @@ int render(const RenderOptions& o) {
   else if (o.path != "simd") throw xh::Error("--path '" + o.path + "': expected simd or scalar");
 
   xh::Texture color(xh::Format::rgba8, w, h), depth(xh::Format::depth32f, w, h);
-  color.clear(glm::vec4(1.0f));
-  depth.clear_depth(1.0f);
+  renderer.clear(color, glm::vec4(1.0f));
+  renderer.clear_depth(depth, 1.0f);
   xh::Framebuffer fb;
   fb.color[0] = &color;
   fb.depth = &depth;

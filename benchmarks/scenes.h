@@ -39,8 +39,8 @@ struct TorusScene {
 
   // One frame: clear, draw. (The image stays in host memory: nothing to read back.)
   void frame(Renderer& r) {
-    color.clear(glm::vec4(1.0f));
-    depth.clear_depth(1.0f);
+    r.clear(color, glm::vec4(1.0f));
+    r.clear_depth(depth, 1.0f);
     r.draw_elements(state, fb, program, std::span<const Diffuse::Attribs<float>>(verts),
                     Topology::triangles, ib);
   }

@@ -30,6 +30,30 @@ void Renderer::set_isa(Isa isa) {
   }
 }
 
+namespace {
+constexpr int kClearBand = 64;  // rows per work item
+template <class F> void clear_bands(ThreadPool& pool, const Texture& t, F f) {
+  const int rows = t.storage_rows();
+  pool.parallel_for((rows + kClearBand - 1) / kClearBand, [&](size_t i, int) {
+    const int b = static_cast<int>(i) * kClearBand;
+    f(b, std::min(rows, b + kClearBand));
+  });
+}
+}  // namespace
+
+void Renderer::clear(Texture& t, const glm::vec4& color) {
+  t.clear(color, 0, 0);  // checks the format before any work
+  clear_bands(pool_, t, [&](int b, int e) { t.clear(color, b, e); });
+}
+void Renderer::clear_uint(Texture& t, uint32_t value) {
+  t.clear_uint(value, 0, 0);
+  clear_bands(pool_, t, [&](int b, int e) { t.clear_uint(value, b, e); });
+}
+void Renderer::clear_depth(Texture& t, float depth) {
+  t.clear_depth(depth, 0, 0);
+  clear_bands(pool_, t, [&](int b, int e) { t.clear_depth(depth, b, e); });
+}
+
 void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffer& fb,
                           Topology mode, int outputs, int& width, int& height) const {
   const std::string where(call);

@@ -60,6 +60,11 @@ class Renderer {
 
   const DrawStats& last_draw() const { return last_; }
 
+  // glClearBuffer* on the pool: bands of rows in parallel (same bytes as Texture::clear).
+  void clear(Texture& t, const glm::vec4& color);
+  void clear_uint(Texture& t, uint32_t value);
+  void clear_depth(Texture& t, float depth);
+
   // glDrawArrays(mode, first, count)
   template <class P>
   void draw_arrays(const DrawState& state, Framebuffer& fb, const P& program,

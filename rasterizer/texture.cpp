@@ -36,34 +36,49 @@ Texture::Texture(Format format, int width, int height) : format_(format) {
   data_.assign(static_cast<size_t>(pitch_) * rows_ * format_bytes(format), std::byte{0});
 }
 
-void Texture::clear(const glm::vec4& c) {
-  const size_t n = static_cast<size_t>(pitch_) * rows_;
+namespace {
+// The texel range of storage rows [b, e); e < 0 means to the end.
+inline void row_range(int pitch, int rows, int b, int& e, size_t& first, size_t& n) {
+  if (e < 0 || e > rows) e = rows;
+  if (b < 0) b = 0;
+  first = static_cast<size_t>(pitch) * b;
+  n = b < e ? static_cast<size_t>(pitch) * (e - b) : 0;
+}
+}  // namespace
+
+void Texture::clear(const glm::vec4& c, int row_begin, int row_end) {
+  size_t first, n;
+  row_range(pitch_, rows_, row_begin, row_end, first, n);
   switch (format_) {
     case Format::rgba8: {
       const uint32_t v = float_to_unorm8(c.r) | float_to_unorm8(c.g) << 8 |
                          float_to_unorm8(c.b) << 16 | float_to_unorm8(c.a) << 24;
-      std::fill_n(texels<uint32_t>(), n, v);
+      std::fill_n(texels<uint32_t>() + first, n, v);
       break;
     }
-    case Format::rgba32f: std::fill_n(texels<glm::vec4>(), n, c); break;
-    case Format::r32f: std::fill_n(texels<float>(), n, c.r); break;
+    case Format::rgba32f: std::fill_n(texels<glm::vec4>() + first, n, c); break;
+    case Format::r32f: std::fill_n(texels<float>() + first, n, c.r); break;
     default: throw Error(std::string("texture: clear(color) on a ") + format_name(format_) + " texture");
   }
 }
 
-void Texture::clear_uint(uint32_t value) {
+void Texture::clear_uint(uint32_t value, int row_begin, int row_end) {
   if (format_ != Format::r32ui) {
     throw Error(std::string("texture: clear_uint on a ") + format_name(format_) + " texture");
   }
-  std::fill_n(texels<uint32_t>(), static_cast<size_t>(pitch_) * rows_, value);
+  size_t first, n;
+  row_range(pitch_, rows_, row_begin, row_end, first, n);
+  std::fill_n(texels<uint32_t>() + first, n, value);
 }
 
-void Texture::clear_depth(float depth) {
+void Texture::clear_depth(float depth, int row_begin, int row_end) {
   if (format_ != Format::depth32f) {
     throw Error(std::string("texture: clear_depth on a ") + format_name(format_) + " texture");
   }
   const float d = depth > 0.0f ? (depth < 1.0f ? depth : 1.0f) : 0.0f;
-  std::fill_n(texels<float>(), static_cast<size_t>(pitch_) * rows_, d);
+  size_t first, n;
+  row_range(pitch_, rows_, row_begin, row_end, first, n);
+  std::fill_n(texels<float>() + first, n, d);
 }
 
 glm::vec4 Texture::read(int x, int y) const {

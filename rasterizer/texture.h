@@ -53,10 +53,12 @@ class Texture {
   template <class U> U* texels() { return reinterpret_cast<U*>(data_.data()); }
   template <class U> const U* texels() const { return reinterpret_cast<const U*>(data_.data()); }
 
-  // Clears, as glClearBuffer*: the whole image (no scissor).
-  void clear(const glm::vec4& color);   // rgba8 (converted as GL does), rgba32f, r32f (x)
-  void clear_uint(uint32_t value);      // r32ui
-  void clear_depth(float depth);        // depth32f, clamped to [0, 1]
+  // Clears, as glClearBuffer*: the whole image (no scissor), or the storage rows
+  // [row_begin, row_end) of it (Renderer::clear runs bands of rows in parallel).
+  void clear(const glm::vec4& color, int row_begin = 0, int row_end = -1);  // rgba8, rgba32f, r32f
+  void clear_uint(uint32_t value, int row_begin = 0, int row_end = -1);     // r32ui
+  void clear_depth(float depth, int row_begin = 0, int row_end = -1);       // depth32f, clamped to [0, 1]
+  int storage_rows() const { return rows_; }
 
   // Texel reads for tests and readback, as floats (rgba8 normalized) or integers.
   glm::vec4 read(int x, int y) const;
