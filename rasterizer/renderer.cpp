@@ -56,22 +56,25 @@ void Renderer::clear_depth(Texture& t, float depth) {
 
 void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffer& fb,
                           Topology mode, int outputs, int& width, int& height) const {
-  const std::string where(call);
+  // Messages are only built on failure: a valid draw allocates nothing here.
+  auto where = [&] { return std::string(call); };
+  auto name = [](int i) {
+    return i < 0 ? std::string("depth attachment") : "colour attachment " + std::to_string(i);
+  };
   if (static_cast<unsigned>(mode) > static_cast<unsigned>(Topology::triangle_fan)) {
-    throw Error(where + ": unknown primitive mode " + std::to_string(static_cast<int>(mode)));
+    throw Error(where() + ": unknown primitive mode " + std::to_string(static_cast<int>(mode)));
   }
   if (mode == Topology::points || mode == Topology::lines || mode == Topology::line_strip) {
-    throw Error(where + ": points and lines are not rasterized by this version (triangles only)");
+    throw Error(where() + ": points and lines are not rasterized by this version (triangles only)");
   }
   width = height = 0;
-  auto attach = [&](const Texture* t, const std::string& name) {
-    if (!t) return;
-    if (t->empty()) throw Error(where + ": " + name + " is an empty texture");
+  auto attach = [&](const Texture* t, int i) {
+    if (t->empty()) throw Error(where() + ": " + name(i) + " is an empty texture");
     if (width == 0) {
       width = t->width();
       height = t->height();
     } else if (t->width() != width || t->height() != height) {
-      throw Error(where + ": " + name + " is " + std::to_string(t->width()) + "x" +
+      throw Error(where() + ": " + name(i) + " is " + std::to_string(t->width()) + "x" +
                   std::to_string(t->height()) + ", other attachments are " +
                   std::to_string(width) + "x" + std::to_string(height));
     }
@@ -79,39 +82,38 @@ void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffe
   for (int i = 0; i < kMaxDrawBuffers; ++i) {
     const Texture* t = fb.color[i];
     if (!t) continue;
-    const std::string name = "colour attachment " + std::to_string(i);
     if (is_depth(t->format())) {
-      throw Error(where + ": " + name + " has the depth format " + format_name(t->format()));
+      throw Error(where() + ": " + name(i) + " has the depth format " + format_name(t->format()));
     }
-    attach(t, name);
+    attach(t, i);
   }
   if (fb.depth) {
     if (fb.depth->format() != Format::depth32f) {
-      throw Error(where + ": depth attachment has the colour format " +
+      throw Error(where() + ": depth attachment has the colour format " +
                   format_name(fb.depth->format()));
     }
-    attach(fb.depth, "depth attachment");
+    attach(fb.depth, -1);
   }
-  if (width == 0) throw Error(where + ": the framebuffer has no attachment");
+  if (width == 0) throw Error(where() + ": the framebuffer has no attachment");
   (void)outputs;  // attachments beyond the program's outputs are left untouched, as in GL
   if (s.viewport.width <= 0 || s.viewport.height <= 0 || s.viewport.width > kMaxTextureSize ||
       s.viewport.height > kMaxTextureSize) {
-    throw Error(where + ": viewport size " + std::to_string(s.viewport.width) + "x" +
+    throw Error(where() + ": viewport size " + std::to_string(s.viewport.width) + "x" +
                 std::to_string(s.viewport.height) + " is outside 1.." +
                 std::to_string(kMaxTextureSize));
   }
   if (std::abs(s.viewport.x) > kMaxTextureSize || std::abs(s.viewport.y) > kMaxTextureSize) {
-    throw Error(where + ": viewport origin " + std::to_string(s.viewport.x) + "," +
+    throw Error(where() + ": viewport origin " + std::to_string(s.viewport.x) + "," +
                 std::to_string(s.viewport.y) + " is outside +-" + std::to_string(kMaxTextureSize));
   }
   if (s.scissor.enable && (s.scissor.width < 0 || s.scissor.height < 0)) {
-    throw Error(where + ": negative scissor size");
+    throw Error(where() + ": negative scissor size");
   }
   if (!std::isfinite(s.depth_near) || !std::isfinite(s.depth_far)) {
-    throw Error(where + ": depth range is not finite");
+    throw Error(where() + ": depth range is not finite");
   }
   if (s.polygon_offset && (!std::isfinite(s.offset_factor) || !std::isfinite(s.offset_units))) {
-    throw Error(where + ": polygon offset is not finite");
+    throw Error(where() + ": polygon offset is not finite");
   }
 }
 

@@ -13,6 +13,12 @@ target_link_libraries(crosshatch_tests PRIVATE crosshatch_io crosshatch_npr GTes
 include(GoogleTest)
 gtest_discover_tests(crosshatch_tests DISCOVERY_TIMEOUT 60)
 
+# Its own binary: it replaces the global operator new to count allocations.
+add_executable(crosshatch_alloc_tests rasterizer/test_allocation.cpp)
+target_include_directories(crosshatch_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosshatch_alloc_tests PRIVATE crosshatch_io crosshatch_npr GTest::gtest_main crosshatch_flags)
+gtest_discover_tests(crosshatch_alloc_tests DISCOVERY_TIMEOUT 60)
+
 # The command-line tool: bad options give one line and a non-zero exit, no output file.
 add_test(NAME cli.render_torus COMMAND crosshatch render --size 64x48 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_torus.ppm)
 add_test(NAME cli.unknown_option COMMAND crosshatch render --no-such-option)
