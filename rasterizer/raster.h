@@ -51,30 +51,47 @@ namespace raster_detail {
 inline const simd_detail::v16f kLaneX = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 inline const simd_detail::v16f kLaneY = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
-// A 4x4 block of 32-bit texels <-> 16 lanes (row-major, bottom row first). Whole rows
-// are read and written: a block never straddles a tile, and every tile is owned by one
-// worker, so rewriting a texel with its own value races with nobody.
-XH_INLINE vfloat load_block(const float* p, int pitch) {
-  vfloat r;
-  float* d = reinterpret_cast<float*>(&r.v);
-  for (int row = 0; row < 4; ++row) std::memcpy(d + row * 4, p + row * pitch, 16);
-  return r;
+// A 4x4 block of 32-bit texels <-> 16 lanes (row-major, bottom row first). Rows are
+// loaded as four 16-byte vectors and joined in registers (a 64-byte load of four 16-byte
+// stores would stall on store forwarding). Whole rows are written back: a block never
+// straddles a tile, and every tile is owned by one worker, so rewriting a texel with its
+// own value races with nobody.
+template <class V, class E>
+XH_INLINE V load_rows(const E* p, int pitch) {
+  typedef E v4 __attribute__((vector_size(16)));
+  typedef E v8 __attribute__((vector_size(32)));
+  v4 r0, r1, r2, r3;
+  std::memcpy(&r0, p, 16);
+  std::memcpy(&r1, p + pitch, 16);
+  std::memcpy(&r2, p + 2 * pitch, 16);
+  std::memcpy(&r3, p + 3 * pitch, 16);
+  const v8 lo = __builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7);
+  const v8 hi = __builtin_shufflevector(r2, r3, 0, 1, 2, 3, 4, 5, 6, 7);
+  return V(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
 }
+template <class E, class W>
+XH_INLINE void store_rows(E* p, int pitch, W v) {
+  typedef E v4 __attribute__((vector_size(16)));
+  const v4 r0 = __builtin_shufflevector(v, v, 0, 1, 2, 3);
+  const v4 r1 = __builtin_shufflevector(v, v, 4, 5, 6, 7);
+  const v4 r2 = __builtin_shufflevector(v, v, 8, 9, 10, 11);
+  const v4 r3 = __builtin_shufflevector(v, v, 12, 13, 14, 15);
+  std::memcpy(p, &r0, 16);
+  std::memcpy(p + pitch, &r1, 16);
+  std::memcpy(p + 2 * pitch, &r2, 16);
+  std::memcpy(p + 3 * pitch, &r3, 16);
+}
+XH_INLINE vfloat load_block(const float* p, int pitch) { return load_rows<vfloat>(p, pitch); }
 XH_INLINE vint load_block(const uint32_t* p, int pitch) {
-  vint r;
-  int32_t* d = reinterpret_cast<int32_t*>(&r.v);
-  for (int row = 0; row < 4; ++row) std::memcpy(d + row * 4, p + row * pitch, 16);
-  return r;
+  return load_rows<vint>(reinterpret_cast<const int32_t*>(p), pitch);
 }
 XH_INLINE void store_block(float* p, int pitch, vfloat v, uint32_t cov) {
   if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load_block(p, pitch));
-  const float* s = reinterpret_cast<const float*>(&v.v);
-  for (int row = 0; row < 4; ++row) std::memcpy(p + row * pitch, s + row * 4, 16);
+  store_rows(p, pitch, v.v);
 }
 XH_INLINE void store_block(uint32_t* p, int pitch, vint v, uint32_t cov) {
   if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load_block(p, pitch));
-  const int32_t* s = reinterpret_cast<const int32_t*>(&v.v);
-  for (int row = 0; row < 4; ++row) std::memcpy(p + row * pitch, s + row * 4, 16);
+  store_rows(reinterpret_cast<int32_t*>(p), pitch, v.v);
 }
 
 // GL 4.5 §17.3.6 depth comparison: "passes if the incoming value <op> stored".
