@@ -108,43 +108,133 @@ VertexSource make_vertex_source(const char* call, const DrawState& s, const Inde
   return src;
 }
 
-void assemble_triangles(Topology mode, const VertexSource& src, std::vector<uint32_t>& tris) {
-  tris.clear();
+PrimitiveClass primitive_class(Topology mode) {
+  switch (mode) {
+    case Topology::points: return PrimitiveClass::points;
+    case Topology::lines:
+    case Topology::line_strip:
+    case Topology::line_loop:
+    case Topology::lines_adjacency:
+    case Topology::line_strip_adjacency: return PrimitiveClass::lines;
+    default: return PrimitiveClass::triangles;
+  }
+}
+
+int vertices_per_primitive(Topology mode, bool adjacency) {
+  if (adjacency && (mode == Topology::lines_adjacency || mode == Topology::line_strip_adjacency)) return 4;
+  if (adjacency && (mode == Topology::triangles_adjacency || mode == Topology::triangle_strip_adjacency)) return 6;
+  switch (primitive_class(mode)) {
+    case PrimitiveClass::points: return 1;
+    case PrimitiveClass::lines: return 2;
+    default: return 3;
+  }
+}
+
+namespace {
+
+// Primitives of one run of vertices (between restarts), appended to `out`. `r` holds the
+// run's vertex ids, n of them.
+void assemble_run(Topology mode, bool adj, const uint32_t* r, size_t n, std::vector<uint32_t>& out) {
+  auto put = [&](std::initializer_list<uint32_t> v) { out.insert(out.end(), v); };
+  switch (mode) {
+    case Topology::points:
+      out.insert(out.end(), r, r + n);
+      break;
+    case Topology::lines:
+      for (size_t i = 0; i + 1 < n; i += 2) put({r[i], r[i + 1]});
+      break;
+    case Topology::line_strip:
+      for (size_t i = 0; i + 1 < n; ++i) put({r[i], r[i + 1]});
+      break;
+    case Topology::line_loop:
+      for (size_t i = 0; i + 1 < n; ++i) put({r[i], r[i + 1]});
+      if (n >= 2) put({r[n - 1], r[0]});
+      break;
+    case Topology::triangles:
+      for (size_t i = 0; i + 2 < n; i += 3) put({r[i], r[i + 1], r[i + 2]});
+      break;
+    case Topology::triangle_strip:
+      // Triangle k uses k, k+1, k+2; odd k swaps the first two (GL 4.5 §10.1.9).
+      for (size_t k = 0; k + 2 < n; ++k) {
+        if (k % 2 == 0) put({r[k], r[k + 1], r[k + 2]});
+        else put({r[k + 1], r[k], r[k + 2]});
+      }
+      break;
+    case Topology::triangle_fan:
+      for (size_t k = 1; k + 1 < n; ++k) put({r[0], r[k], r[k + 1]});
+      break;
+    case Topology::lines_adjacency:
+      // §10.1.12: segment 4i+1 -> 4i+2 (0-based), adjacent 4i and 4i+3.
+      for (size_t i = 0; i + 3 < n; i += 4) {
+        if (adj) put({r[i], r[i + 1], r[i + 2], r[i + 3]});
+        else put({r[i + 1], r[i + 2]});
+      }
+      break;
+    case Topology::line_strip_adjacency:
+      // §10.1.11: n vertices give n - 3 segments i+1 -> i+2, adjacent i and i+3.
+      for (size_t i = 0; i + 3 < n; ++i) {
+        if (adj) put({r[i], r[i + 1], r[i + 2], r[i + 3]});
+        else put({r[i + 1], r[i + 2]});
+      }
+      break;
+    case Topology::triangles_adjacency:
+      // §10.1.13: triangle 6i, 6i+2, 6i+4; 6i+1, 6i+3, 6i+5 opposite its edges.
+      for (size_t i = 0; i + 5 < n; i += 6) {
+        if (adj) out.insert(out.end(), r + i, r + i + 6);
+        else put({r[i], r[i + 2], r[i + 4]});
+      }
+      break;
+    case Topology::triangle_strip_adjacency: {
+      // §10.1.14 (table 10.2, 1-based vertex numbers there, 0-based here): 2(m+2)+k
+      // vertices, k in {0, 1}, make m triangles from the even vertices; odd vertices are
+      // adjacent. Delivered as (1st, adj 1-2, 2nd, adj 2-3, 3rd, adj 3-1).
+      if (n < 6) break;
+      const size_t m = (n - 4) / 2;
+      for (size_t i = 0; i < m; ++i) {
+        size_t t0, t1, t2, a0, a1, a2;  // 1-based as in the table
+        if (m == 1) {
+          t0 = 1; t1 = 3; t2 = 5; a0 = 2; a1 = 6; a2 = 4;
+        } else if (i == 0) {
+          t0 = 1; t1 = 3; t2 = 5; a0 = 2; a1 = 7; a2 = 4;
+        } else if (i == m - 1) {
+          if (i % 2) { t0 = 2 * i + 3; t1 = 2 * i + 1; t2 = 2 * i + 5; a0 = 2 * i - 1; a1 = 2 * i + 4; a2 = 2 * i + 6; }
+          else       { t0 = 2 * i + 1; t1 = 2 * i + 3; t2 = 2 * i + 5; a0 = 2 * i - 1; a1 = 2 * i + 6; a2 = 2 * i + 4; }
+        } else {
+          if (i % 2) { t0 = 2 * i + 3; t1 = 2 * i + 1; t2 = 2 * i + 5; a0 = 2 * i - 1; a1 = 2 * i + 4; a2 = 2 * i + 7; }
+          else       { t0 = 2 * i + 1; t1 = 2 * i + 3; t2 = 2 * i + 5; a0 = 2 * i - 1; a1 = 2 * i + 7; a2 = 2 * i + 4; }
+        }
+        if (adj) put({r[t0 - 1], r[a0 - 1], r[t1 - 1], r[a1 - 1], r[t2 - 1], r[a2 - 1]});
+        else put({r[t0 - 1], r[t1 - 1], r[t2 - 1]});
+      }
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
+                         std::vector<uint32_t>& out, std::vector<uint32_t>& scratch) {
+  out.clear();
   const size_t n = src.size();
-  // Vertices of the current strip/fan/list run since the last restart.
-  size_t run = 0;
-  uint32_t a = 0, b = 0;  // the two previous vertices of the run (fan: a is the pivot)
+  if (!src.indices) {
+    // No index buffer, no restart: one run, read without copying.
+    scratch.resize(n);
+    for (size_t i = 0; i < n; ++i) scratch[i] = static_cast<uint32_t>(src.first + i);
+    assemble_run(mode, adjacency, scratch.data(), n, out);
+    return;
+  }
+  scratch.clear();
   for (size_t i = 0; i < n; ++i) {
     const uint32_t v = src.at(i);
     if (src.restart && v == src.restart_value) {
-      run = 0;  // an incomplete primitive before a restart is dropped
+      assemble_run(mode, adjacency, scratch.data(), scratch.size(), out);
+      scratch.clear();
       continue;
     }
-    switch (mode) {
-      case Topology::triangles:
-        if (run % 3 == 2) tris.insert(tris.end(), {a, b, v});
-        if (run % 3 == 0) a = v;
-        else if (run % 3 == 1) b = v;
-        break;
-      case Topology::triangle_strip:
-        if (run >= 2) {
-          // Triangle k = run - 2 uses k, k+1, k+2; odd k swaps the first two (GL 4.5 §10.1.9).
-          if ((run - 2) % 2 == 0) tris.insert(tris.end(), {a, b, v});
-          else tris.insert(tris.end(), {b, a, v});
-        }
-        a = b;
-        b = v;
-        if (run == 0) a = v;
-        break;
-      case Topology::triangle_fan:
-        if (run == 0) a = v;
-        else if (run >= 2) tris.insert(tris.end(), {a, b, v});
-        b = v;
-        break;
-      default: break;
-    }
-    ++run;
+    scratch.push_back(v);
   }
+  assemble_run(mode, adjacency, scratch.data(), scratch.size(), out);
 }
 
 }  // namespace xh

@@ -39,11 +39,26 @@ VertexSource make_vertex_source(const char* call, const DrawState& s, const Inde
                                 size_t first, size_t count, size_t vertex_count,
                                 ThreadPool& pool, std::vector<uint8_t>& referenced);
 
-// Triangles of a triangle topology as vertex-id triples in primitive order, provoking
-// vertex last (GL 4.5 Table 10.1, §13.4 "last vertex convention"): strips alternate
-// winding as GL does (odd triangles take i+1, i, i+2) so every triangle of a strip keeps
-// its facing; fans pivot on the first vertex; restart ends the strip or fan, and an
-// incomplete triangle before it is dropped.
-void assemble_triangles(Topology mode, const VertexSource& src, std::vector<uint32_t>& tris);
+// The class of primitive a mode assembles into, and its vertex count per primitive:
+// with `adjacency` (a geometry stage consumes it) the adjacency modes keep their
+// neighbours (4 vertices per line, 6 per triangle); without, they are their base mode.
+PrimitiveClass primitive_class(Topology mode);
+int vertices_per_primitive(Topology mode, bool adjacency);
+
+// Assembles the draw's primitives as vertex ids, `vertices_per_primitive` per primitive,
+// in primitive order, following GL 4.5 §10.1:
+// - points; lines (2i, 2i+1); line strips (i, i+1); line loops add (last, first);
+// - triangles; strips alternate winding (odd triangles take i+1, i, i+2) so every
+//   triangle keeps its facing; fans pivot on the first vertex;
+// - lines with adjacency (4i..4i+3: adjacent, segment, segment, adjacent); line strips
+//   with adjacency (i, i+1, i+2, i+3 for the segment i+1 -> i+2);
+// - triangles with adjacency (6i..6i+5, even slots the triangle, odd slots the vertex
+//   opposite each edge); triangle strips with adjacency by the table of §10.1.14, whose
+//   odd triangles swap their first two vertices like a plain strip's;
+// - the provoking vertex is the last of each base primitive (§13.4);
+// - restart ends the strip, loop or fan (a loop is closed first); vertices of an
+//   incomplete primitive are dropped, and trailing vertices a mode does not use ignored.
+void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
+                         std::vector<uint32_t>& out, std::vector<uint32_t>& scratch);
 
 }  // namespace xh

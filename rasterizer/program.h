@@ -18,13 +18,25 @@
 //                                                   // false allows the early depth test
 //   static constexpr bool writes_depth = false;     // fragment() sets out.gl_FragDepth
 //   static constexpr bool uses_derivatives = false; // fills gl.dFdx / gl.dFdy
-//   static constexpr Interp interpolation(int c);   // qualifier of varying float c
+//   static constexpr Interp interpolation(int c);   // qualifier of fragment input float c
+//
+// A geometry stage (GL 4.5 §11.3) is optional; a program that has one declares
+//   static constexpr GeometryIn geometry_in = GeometryIn::triangles_adjacency;
+//   static constexpr GeometryOut geometry_out = GeometryOut::line_strip;
+//   static constexpr int max_vertices = 6;
+//   template <class T> struct GeomVaryings { ... };  // its outputs (default: Varyings)
+//   void geometry(const GeometryInputs<Varyings<float>, 6>& in,
+//                 GeometryOutputs<GeomVaryings<float>>& out) const;
+// and then its fragment stage reads GeomVaryings. The geometry stage runs one primitive
+// at a time in float (it branches per primitive, as GPU geometry shaders do).
 //
 // Attribs and Varyings hold floats only (tvecN<T> and T members): the core moves and
 // interpolates them as arrays of floats, which the static_asserts below enforce.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 #include <type_traits>
 
 #include "rasterizer/glsl.h"
@@ -64,6 +76,116 @@ struct FragmentOutputs {
   mask_t<T> discarded = mask_t<T>(false);
   // GLSL `if (c) discard;`
   XH_INLINE void discard_if(mask_t<T> c) { discarded = discarded || c; }
+};
+
+// ---- Geometry stage (GL 4.5 §11.3) ----
+
+// layout(<input primitive>) in; the draw's mode must match (GL 4.5 §11.3.4.1).
+enum class GeometryIn : uint8_t { points, lines, lines_adjacency, triangles, triangles_adjacency };
+// layout(<output primitive>, max_vertices = N) out;
+enum class GeometryOut : uint8_t { points, line_strip, triangle_strip };
+
+constexpr int geometry_in_vertices(GeometryIn g) {
+  switch (g) {
+    case GeometryIn::points: return 1;
+    case GeometryIn::lines: return 2;
+    case GeometryIn::lines_adjacency: return 4;
+    case GeometryIn::triangles: return 3;
+    case GeometryIn::triangles_adjacency: return 6;
+  }
+  return 0;
+}
+
+// GL_MAX_GEOMETRY_OUTPUT_VERTICES (GL 4.5 requires at least 256).
+inline constexpr int kMaxGeometryOutputVertices = 1024;
+
+// What one invocation reads: gl_in[i].gl_Position, the vertex stage's outputs as arrays
+// (GLSL `in vec3 n[];` is in.v[i].n here) and gl_PrimitiveIDIn.
+template <class V, int N>
+struct GeometryInputs {
+  struct PerVertex {
+    tvec4<float> gl_Position;
+  };
+  PerVertex gl_in[N];
+  V v[N];
+  int gl_PrimitiveIDIn = 0;
+  static constexpr int length() { return N; }  // gl_in.length()
+};
+
+// Where emitted vertices go (the renderer's per-chunk buffers): `floats` per vertex
+// (gl_Position then the varyings), and the output primitives as vertex indices into it.
+struct GeometrySink {
+  std::vector<float> verts;
+  std::vector<uint32_t> prims;     // 1, 2 or 3 indices per primitive, by the output type
+  std::vector<uint32_t> prim_ids;  // gl_PrimitiveID of each output primitive
+  uint64_t invocations = 0, emitted = 0, ignored = 0;
+  void clear() {
+    verts.clear();
+    prims.clear();
+    prim_ids.clear();
+    invocations = emitted = ignored = 0;
+  }
+};
+
+// The geometry stage's output variables and EmitVertex / EndPrimitive (GLSL 4.50 §8.16).
+// As in GLSL, EmitVertex captures the current values of the outputs, which keep their
+// values afterwards here (GLSL leaves them undefined); vertices beyond max_vertices are
+// ignored; a strip too short for one primitive produces none, and the last strip of an
+// invocation ends by itself.
+template <class GV>
+class GeometryOutputs {
+ public:
+  tvec4<float> gl_Position{0.0f};
+  GV v{};
+  int gl_PrimitiveID = 0;  // preset to gl_PrimitiveIDIn; read at the provoking vertex
+
+  GeometryOutputs(GeometrySink& sink, GeometryOut type, int max_vertices, int primitive_id)
+      : gl_PrimitiveID(primitive_id), sink_(sink), type_(type), max_(max_vertices) {}
+
+  void EmitVertex() {
+    if (count_ >= max_) {
+      ++sink_.ignored;
+      return;
+    }
+    ++count_;
+    ++sink_.emitted;
+    const uint32_t idx = static_cast<uint32_t>(sink_.verts.size() / (4 + kFloats));
+    sink_.verts.insert(sink_.verts.end(), {gl_Position.x, gl_Position.y, gl_Position.z, gl_Position.w});
+    if constexpr (kFloats > 0) {
+      const float* f = reinterpret_cast<const float*>(&v);
+      sink_.verts.insert(sink_.verts.end(), f, f + kFloats);
+    }
+    ++strip_;
+    const uint32_t id = static_cast<uint32_t>(gl_PrimitiveID);
+    switch (type_) {
+      case GeometryOut::points:
+        sink_.prims.push_back(idx);
+        sink_.prim_ids.push_back(id);
+        break;
+      case GeometryOut::line_strip:
+        if (strip_ >= 2) {
+          sink_.prims.insert(sink_.prims.end(), {idx - 1, idx});
+          sink_.prim_ids.push_back(id);
+        }
+        break;
+      case GeometryOut::triangle_strip:
+        if (strip_ >= 3) {
+          // As a drawn strip: odd triangles swap their first two vertices.
+          if ((strip_ - 3) % 2 == 0) sink_.prims.insert(sink_.prims.end(), {idx - 2, idx - 1, idx});
+          else sink_.prims.insert(sink_.prims.end(), {idx - 1, idx - 2, idx});
+          sink_.prim_ids.push_back(id);
+        }
+        break;
+    }
+  }
+  void EndPrimitive() { strip_ = 0; }
+
+ private:
+  static constexpr int kFloats = std::is_empty_v<GV> ? 0 : int(sizeof(GV) / sizeof(float));
+  GeometrySink& sink_;
+  GeometryOut type_;
+  int max_;
+  int count_ = 0, strip_ = 0;
 };
 
 // ---- Program traits: the optional members above, with their defaults ----
@@ -107,5 +229,21 @@ template <template <class> class S> constexpr bool check_float_struct() {
 }
 
 template <class P> using attribs_t = typename P::template Attribs<float>;
+
+template <class P> constexpr bool program_has_geometry() {
+  return requires { P::geometry_in; };
+}
+
+// The fragment stage's inputs: the geometry stage's outputs if there is one (GeomVaryings,
+// or Varyings when it declares none), else the vertex stage's Varyings.
+template <class P> struct fragment_in {
+  template <class T> using type = typename P::template Varyings<T>;
+};
+template <class P>
+  requires requires { typename P::template GeomVaryings<float>; }
+struct fragment_in<P> {
+  template <class T> using type = typename P::template GeomVaryings<T>;
+};
+template <class P, class T> using fragment_varyings_t = typename fragment_in<P>::template type<T>;
 
 }  // namespace xh

@@ -237,11 +237,11 @@ struct TriVaryings {
 // Shades one 4x4 block of triangle t with coverage `cov` (bit i = lane i).
 template <class P, bool Scalar>
 XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& t,
-                           const TriVaryings<float_count<P::template Varyings>()>& tv, int bx,
+                           const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx,
                            int by, uint32_t cov, RasterCounters& counters) {
-  using V = typename P::template Varyings<vfloat>;
-  using Vs = typename P::template Varyings<float>;
-  constexpr int K = float_count<P::template Varyings>();
+  using V = fragment_varyings_t<P, vfloat>;
+  using Vs = fragment_varyings_t<P, float>;
+  constexpr int K = float_count<fragment_in<P>::template type>();
   constexpr int N = program_outputs<P>();
   constexpr bool early = !program_discards<P>() && !program_writes_depth<P>();
   const DrawState& st = *job.state;
@@ -382,15 +382,12 @@ XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
   return m;
 }
 
-template <class P, bool Scalar>
-XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
-                               RasterCounters& counters) {
-  constexpr int K = float_count<P::template Varyings>();
-  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
-  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
-  if (x0 > x1 || y0 > y1) return;
-
-  TriVaryings<K> tv;
+// The varyings of t's vertices, ready for shade_block.
+template <class P>
+XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varyings(const RasterJob& job,
+                                                                                  const SetupTri& t) {
+  constexpr int K = float_count<fragment_in<P>::template type>();
+  TriVaryings<K> tv{};
   if constexpr (K > 0) {
     const size_t stride = static_cast<size_t>(job.sp->stride);
     const float* a = job.pt + t.v[0] * stride + 4;
@@ -408,6 +405,18 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       }
     }
   }
+  return tv;
+}
+
+template <class P, bool Scalar>
+XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
+                               RasterCounters& counters) {
+  constexpr int K = float_count<fragment_in<P>::template type>();
+  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
+  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  if (x0 > x1 || y0 > y1) return;
+
+  const TriVaryings<K> tv = make_varyings<P>(job, t);
 
   // Spans of each edge function over a block's 16 samples, for whole-block
   // accept/reject at the corners; `narrow` when every partial block's values fit 32 bits.
@@ -456,6 +465,80 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   }
 }
 
+// A point: every pixel of its box (setup.h).
+template <class P, bool Scalar>
+XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
+                            int rx1, int ry1, RasterCounters& counters) {
+  constexpr int K = float_count<fragment_in<P>::template type>();
+  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
+  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  if (x0 > x1 || y0 > y1) return;
+  const TriVaryings<K> tv = make_varyings<P>(job, t);
+  for (int by = y0 & ~3; by <= y1; by += 4) {
+    for (int bx = x0 & ~3; bx <= x1; bx += 4) {
+      shade_block<P, Scalar>(job, prog, t, tv, bx, by, rect_mask(bx, by, x0, y0, x1, y1), counters);
+    }
+  }
+}
+
+// A line (setup.h): per block column (x-major) or row (y-major) of four, the diamond-exit
+// pixel of each column or row, widened to the line width across the line; then the
+// blocks those runs touch, each shaded once with its mask.
+template <class P, bool Scalar>
+XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
+                           int rx1, int ry1, RasterCounters& counters) {
+  constexpr int K = float_count<fragment_in<P>::template type>();
+  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
+  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  if (x0 > x1 || y0 > y1) return;
+  const TriVaryings<K> tv = make_varyings<P>(job, t);
+  // Major axis u (x for x-major), minor axis v.
+  const bool xm = t.xmajor;
+  const int u0 = xm ? x0 : y0, u1 = xm ? x1 : y1;
+  const int v0 = xm ? y0 : x0, v1 = xm ? y1 : x1;
+  const int64_t au = xm ? t.lx : t.ly, av = xm ? t.ly : t.lx;
+  const int64_t du = xm ? t.ldx : t.ldy, dv = xm ? t.ldy : t.ldx;
+  const int below = (t.lwidth - 1) / 2, above = t.lwidth / 2;
+  for (int ub = u0 & ~3; ub <= u1; ub += 4) {
+    int lo[4], hi[4];
+    int vmin = INT32_MAX, vmax = INT32_MIN;
+    for (int c = 0; c < 4; ++c) {
+      lo[c] = 1;
+      hi[c] = 0;  // empty
+      const int u = ub + c;
+      if (u < u0 || u > u1) continue;
+      // The line's minor coordinate at this column's centre picks the one pixel whose
+      // diamond it can cross (|slope| <= 1); exact rational floor.
+      const int64_t uc = int64_t(u) * kSubpixels + kSubpixels / 2;
+      const int64_t num = av * du + (uc - au) * dv, den = du * kSubpixels;
+      int64_t q = num / den;
+      if ((num % den != 0) && ((num < 0) != (den < 0))) --q;
+      const int64_t vc = q * kSubpixels + kSubpixels / 2;
+      if (!(xm ? diamond_exit(t, uc, vc) : diamond_exit(t, vc, uc))) continue;
+      lo[c] = std::max<int64_t>(q - below, v0);
+      hi[c] = std::min<int64_t>(q + above, v1);
+      if (lo[c] > hi[c]) continue;
+      vmin = std::min(vmin, lo[c]);
+      vmax = std::max(vmax, hi[c]);
+    }
+    if (vmin > vmax) continue;
+    for (int vb = vmin & ~3; vb <= vmax; vb += 4) {
+      uint32_t cov = 0;
+      for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) {
+          const int v = vb + r;
+          if (v < lo[c] || v > hi[c]) continue;
+          // Lane = row * 4 + column of the block.
+          cov |= 1u << (xm ? r * 4 + c : c * 4 + r);
+        }
+      }
+      if (!cov) continue;
+      if (xm) shade_block<P, Scalar>(job, prog, t, tv, ub, vb, cov, counters);
+      else shade_block<P, Scalar>(job, prog, t, tv, vb, ub, cov, counters);
+    }
+  }
+}
+
 template <class P, bool Scalar>
 XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   const SetupParams& sp = *job.sp;
@@ -469,7 +552,12 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     for (uint32_t index : chunk.bins[tile]) {
-      raster_triangle<P, Scalar>(job, prog, chunk.tris[index], rx0, ry0, rx1, ry1, counters);
+      const SetupTri& t = chunk.tris[index];
+      switch (t.kind) {
+        case PrimKind::triangle: raster_triangle<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::line: raster_line<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::point: raster_point<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+      }
     }
   }
   job.counters[tile] = counters;

@@ -61,11 +61,19 @@ void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffe
   auto name = [](int i) {
     return i < 0 ? std::string("depth attachment") : "colour attachment " + std::to_string(i);
   };
-  if (static_cast<unsigned>(mode) > static_cast<unsigned>(Topology::triangle_fan)) {
+  if (static_cast<unsigned>(mode) > static_cast<unsigned>(kLastTopology)) {
     throw Error(where() + ": unknown primitive mode " + std::to_string(static_cast<int>(mode)));
   }
-  if (mode == Topology::points || mode == Topology::lines || mode == Topology::line_strip) {
-    throw Error(where() + ": points and lines are not rasterized by this version (triangles only)");
+  // glLineWidth / glPointSize refuse sizes <= 0 (GL_INVALID_VALUE); above the supported
+  // range (ALIASED_LINE_WIDTH_RANGE, POINT_SIZE_RANGE) GL would clamp: we refuse, so a
+  // reference image never silently differs from what was asked.
+  if (!(s.line_width > 0.0f && s.line_width <= kMaxLineWidth)) {
+    throw Error(where() + ": line width " + std::to_string(s.line_width) + " is outside (0, " +
+                std::to_string(static_cast<int>(kMaxLineWidth)) + "]");
+  }
+  if (!(s.point_size > 0.0f && s.point_size <= kMaxPointSize)) {
+    throw Error(where() + ": point size " + std::to_string(s.point_size) + " is outside (0, " +
+                std::to_string(static_cast<int>(kMaxPointSize)) + "]");
   }
   width = height = 0;
   auto attach = [&](const Texture* t, int i) {
@@ -117,58 +125,78 @@ void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffe
   }
 }
 
-void Renderer::setup_phase(const DrawState& state, Topology mode, const VertexSource& src,
+void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vlo, size_t vhi,
                            const SetupParams& sp) {
-  // Plain triangle lists are read straight from the source; other topologies (and
-  // restart) are assembled first, in order, into triangles of three vertex ids.
-  const bool direct = mode == Topology::triangles && !src.restart;
-  size_t prims;
-  if (direct) {
-    prims = src.size() / 3;
-  } else {
-    assemble_triangles(mode, src, tris_);
-    prims = tris_.size() / 3;
-  }
-  (void)state;
-  last_.primitives_in = prims;
+  const size_t prims = list.count;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
   const size_t per_chunk =
       std::max<size_t>(1024, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
   num_chunks_ = (prims + per_chunk - 1) / per_chunk;
   if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
-  const float* pt = pt_.data();
   // Project every vertex the draw shades, once.
-  const size_t lo = src.indices ? 0 : src.first;
-  const size_t hi = src.indices ? src.vertex_count : src.first + src.count;
-  if (win_.size() < hi) win_.resize(hi);
+  if (win_.size() < vhi) win_.resize(vhi);
   WinVertex* win = win_.data();
   constexpr size_t kProjectChunk = 4096;
-  pool_.parallel_for((hi - lo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
-    const size_t b = lo + c * kProjectChunk;
-    project_vertices(pt, b, std::min(hi, b + kProjectChunk), sp, win);
+  pool_.parallel_for((vhi - vlo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
+    const size_t b = vlo + c * kProjectChunk;
+    project_vertices(pt, b, std::min(vhi, b + kProjectChunk), sp, win);
   });
   pool_.parallel_for(num_chunks_, [&](size_t c, int) {
     Chunk& chunk = chunks_[c];
     reset_chunk(chunk, static_cast<int>(tiles));
     const size_t b = c * per_chunk, e = std::min(prims, b + per_chunk);
     for (size_t p = b; p < e; ++p) {
-      uint32_t v0, v1, v2;
-      if (direct) {
-        v0 = src.at(3 * p);
-        v1 = src.at(3 * p + 1);
-        v2 = src.at(3 * p + 2);
-      } else {
-        v0 = tris_[3 * p];
-        v1 = tris_[3 * p + 1];
-        v2 = tris_[3 * p + 2];
+      const uint32_t id = list.ids ? list.ids[p] : static_cast<uint32_t>(p);
+      switch (list.cls) {
+        case PrimitiveClass::triangles:
+          if (!list.verts) {
+            setup_triangle(pt, win, list.src->at(3 * p), list.src->at(3 * p + 1),
+                           list.src->at(3 * p + 2), id, sp, chunk);
+          } else {
+            setup_triangle(pt, win, list.verts[3 * p], list.verts[3 * p + 1], list.verts[3 * p + 2],
+                           id, sp, chunk);
+          }
+          break;
+        case PrimitiveClass::lines:
+          setup_line(pt, win, list.verts[2 * p], list.verts[2 * p + 1], id, sp, chunk);
+          break;
+        case PrimitiveClass::points: setup_point(pt, win, list.verts[p], id, sp, chunk); break;
       }
-      setup_triangle(pt, win, v0, v1, v2, static_cast<uint32_t>(p), sp, chunk);
     }
   });
 }
 
+void Renderer::gather_geometry(size_t chunks, int stride, int per_prim) {
+  // Offsets of each chunk's vertices and primitives in the concatenation (input order).
+  sink_vert_offset_.assign(chunks + 1, 0);
+  sink_prim_offset_.assign(chunks + 1, 0);
+  for (size_t c = 0; c < chunks; ++c) {
+    const GeometrySink& k = sinks_[c];
+    sink_vert_offset_[c + 1] = sink_vert_offset_[c] + k.verts.size() / stride;
+    sink_prim_offset_[c + 1] = sink_prim_offset_[c] + k.prim_ids.size();
+    last_.geometry_invocations += k.invocations;
+    last_.geometry_vertices += k.emitted;
+    last_.geometry_vertices_ignored += k.ignored;
+  }
+  const size_t verts = sink_vert_offset_[chunks], prims = sink_prim_offset_[chunks];
+  if (verts > 0x7fffffffu) {
+    throw Error("geometry stage: " + std::to_string(verts) + " emitted vertices is over the limit of 2^31 - 1");
+  }
+  gpt_.resize(verts * stride);
+  gprims_.resize(prims * per_prim);
+  gids_.resize(prims);
+  pool_.parallel_for(chunks, [&](size_t c, int) {
+    const GeometrySink& k = sinks_[c];
+    std::copy(k.verts.begin(), k.verts.end(), gpt_.begin() + sink_vert_offset_[c] * stride);
+    const uint32_t vo = static_cast<uint32_t>(sink_vert_offset_[c]);
+    uint32_t* dst = gprims_.data() + sink_prim_offset_[c] * per_prim;
+    for (size_t i = 0; i < k.prims.size(); ++i) dst[i] = k.prims[i] + vo;
+    std::copy(k.prim_ids.begin(), k.prim_ids.end(), gids_.begin() + sink_prim_offset_[c]);
+  });
+}
+
 void Renderer::finish_stats(size_t tiles) {
-  for (size_t c = 0; c < num_chunks_; ++c) last_.triangles_setup += chunks_[c].tris.size();
+  for (size_t c = 0; c < num_chunks_; ++c) last_.primitives_setup += chunks_[c].tris.size();
   for (size_t t = 0; t < tiles; ++t) {
     last_.blocks += counters_[t].blocks;
     last_.fragments += counters_[t].fragments;

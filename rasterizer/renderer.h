@@ -1,8 +1,8 @@
 // The draw entry points: glDrawArrays / glDrawElements for a shader program (program.h)
 // into a Framebuffer (raster.h). A draw runs to completion before it returns:
 //
-//   checks -> vertex stage -> primitive assembly, clipping, setup, binning -> tiles
-//   (assembly.h)  (here)        (assembly.h, setup.h)                       (raster.h)
+//   checks -> vertex stage -> assembly -> [geometry stage] -> clipping, setup, binning -> tiles
+//   (assembly.h)  (here)     (assembly.h)      (here)         (setup.h)                (raster.h)
 //
 // Each phase is parallel over fixed pieces of work (vertex chunks, primitive chunks,
 // tiles) on a persistent pool, and merges its results in piece order: the image is the
@@ -38,12 +38,16 @@ bool cpu_has_avx512();
 struct DrawStats {
   uint64_t vertices_shaded = 0;
   uint64_t primitives_in = 0;
-  uint64_t triangles_setup = 0;  // after clipping, culling and empty-box rejection
+  uint64_t geometry_invocations = 0;
+  uint64_t geometry_vertices = 0;          // emitted (within max_vertices)
+  uint64_t geometry_vertices_ignored = 0;  // emitted beyond max_vertices
+  uint64_t primitives_out = 0;             // after the geometry stage (= primitives_in without)
+  uint64_t primitives_setup = 0;  // records after clipping, culling and empty-box rejection
   uint64_t blocks = 0;
   uint64_t fragments = 0;
   uint64_t early_depth_rejects = 0;
   // Wall time of each phase, in seconds (the only numbers here that vary run to run).
-  double seconds_vertex = 0, seconds_setup = 0, seconds_raster = 0;
+  double seconds_vertex = 0, seconds_geometry = 0, seconds_setup = 0, seconds_raster = 0;
 };
 
 class Renderer {
@@ -85,9 +89,22 @@ class Renderer {
   // The checks of a draw that do not depend on the program. Throws xh::Error.
   void check_draw(const char* call, const DrawState& state, const Framebuffer& fb,
                   Topology mode, int outputs, int& width, int& height) const;
-  // Assembly, clipping, setup and binning into chunks_ (non-template: positions only).
-  void setup_phase(const DrawState& state, Topology mode, const VertexSource& src,
+  // The primitives setup reads: `count` primitives of class `cls`, as vertex ids in
+  // `verts` (or, when null, triangles straight from `src`), ids in `ids` (or, when
+  // null, the primitive's position).
+  struct PrimitiveList {
+    PrimitiveClass cls = PrimitiveClass::triangles;
+    size_t count = 0;
+    const uint32_t* verts = nullptr;
+    const VertexSource* src = nullptr;
+    const uint32_t* ids = nullptr;
+  };
+  // Projection of vertices [vlo, vhi) of `pt`, then clipping, setup and binning into
+  // chunks_ (non-template: positions only).
+  void setup_phase(const PrimitiveList& prims, const float* pt, size_t vlo, size_t vhi,
                    const SetupParams& sp);
+  // Geometry output of all chunks, concatenated in chunk order into gpt_, gprims_, gids_.
+  void gather_geometry(size_t chunks, int stride, int per_prim);
   void finish_stats(size_t tiles);
 
   template <class P>
@@ -96,6 +113,7 @@ class Renderer {
             size_t first, size_t count);
   template <class P> void vertex_stage(const P& program, const attribs_t<P>* vertices,
                                        const VertexSource& src, int stride);
+  template <class P> void geometry_stage(const P& program, size_t prims, int stride);
 
   ThreadPool pool_;
   ShadingPath path_ = ShadingPath::simd;
@@ -103,7 +121,12 @@ class Renderer {
   std::vector<float> pt_;          // post-transform vertices
   std::vector<WinVertex> win_;     // the same, projected and snapped
   std::vector<uint8_t> referenced_;
-  std::vector<uint32_t> tris_;     // assembled triangles (strips, fans, restart)
+  std::vector<uint32_t> prims_;    // assembled primitives (all but plain triangle lists)
+  std::vector<uint32_t> scratch_;
+  std::vector<GeometrySink> sinks_;  // geometry stage output per primitive chunk
+  std::vector<size_t> sink_vert_offset_, sink_prim_offset_;
+  std::vector<float> gpt_;           // geometry stage output vertices
+  std::vector<uint32_t> gprims_, gids_;
   std::vector<Chunk> chunks_;
   size_t num_chunks_ = 0;
   std::vector<RasterCounters> counters_;  // per tile
@@ -217,18 +240,65 @@ void Renderer::vertex_stage(const P& program, const attribs_t<P>* vertices,
 }
 
 template <class P>
+void Renderer::geometry_stage(const P& program, size_t prims, int stride) {
+  constexpr int NI = geometry_in_vertices(P::geometry_in);
+  constexpr int KG = float_count<fragment_in<P>::template type>();
+  using V = typename P::template Varyings<float>;
+  using GV = fragment_varyings_t<P, float>;
+  constexpr int K = float_count<P::template Varyings>();
+  static_assert(P::max_vertices >= 1 && P::max_vertices <= kMaxGeometryOutputVertices,
+                "max_vertices must be 1..GL_MAX_GEOMETRY_OUTPUT_VERTICES");
+  const size_t per_chunk = std::max<size_t>(256, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
+  const size_t chunks = (prims + per_chunk - 1) / per_chunk;
+  if (sinks_.size() < chunks) sinks_.resize(chunks);
+  const float* pt = pt_.data();
+  const uint32_t* ids = prims_.data();
+  pool_.parallel_for(chunks, [&](size_t c, int) {
+    GeometrySink& sink = sinks_[c];
+    sink.clear();
+    const size_t b = c * per_chunk, e = std::min(prims, b + per_chunk);
+    GeometryInputs<V, NI> in;
+    for (size_t p = b; p < e; ++p) {
+      for (int i = 0; i < NI; ++i) {
+        const float* v = pt + static_cast<size_t>(ids[p * NI + i]) * stride;
+        in.gl_in[i].gl_Position = tvec4<float>(v[0], v[1], v[2], v[3]);
+        if constexpr (K > 0) std::memcpy(&in.v[i], v + 4, sizeof(float) * K);
+      }
+      in.gl_PrimitiveIDIn = static_cast<int>(p);
+      GeometryOutputs<GV> out(sink, P::geometry_out, P::max_vertices, static_cast<int>(p));
+      ++sink.invocations;
+      program.geometry(in, out);
+    }
+  });
+  const int per_prim = P::geometry_out == GeometryOut::points      ? 1
+                       : P::geometry_out == GeometryOut::line_strip ? 2
+                                                                    : 3;
+  gather_geometry(chunks, 4 + KG, per_prim);
+}
+
+template <class P>
 void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, const P& program,
                     std::span<const attribs_t<P>> vertices, Topology mode, const IndexBuffer* ib,
                     size_t first, size_t count) {
   static_assert(check_float_struct<P::template Attribs>());
   static_assert(check_float_struct<P::template Varyings>());
+  static_assert(check_float_struct<fragment_in<P>::template type>());
   constexpr int K = float_count<P::template Varyings>();
+  constexpr int KF = float_count<fragment_in<P>::template type>();
   constexpr int N = program_outputs<P>();
   static_assert(N >= 1 && N <= kMaxDrawBuffers, "outputs must be 1..8 (GL_MAX_DRAW_BUFFERS)");
+  constexpr bool gs = program_has_geometry<P>();
   last_ = DrawStats{};
 
   int width = 0, height = 0;
   check_draw(call, state, fb, mode, N, width, height);
+  if constexpr (gs) {
+    // GL 4.5 §11.3.4.1: the draw's mode must supply the geometry stage's input primitive.
+    if (vertices_per_primitive(mode, true) != geometry_in_vertices(P::geometry_in)) {
+      throw Error(std::string(call) + ": primitive mode " + std::to_string(static_cast<int>(mode)) +
+                  " does not match the geometry stage's input primitive (GL_INVALID_OPERATION)");
+    }
+  }
   const VertexSource src =
       make_vertex_source(call, state, ib, first, count, vertices.size(), pool_, referenced_);
   if (src.size() == 0) return;
@@ -240,9 +310,44 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   vertex_stage(program, vertices.data(), src, stride);
   const auto t1 = clock::now();
 
-  const SetupParams sp = make_setup_params(state, width, height, stride);
-  setup_phase(state, mode, src, sp);
+  PrimitiveList list;
+  const float* pt = pt_.data();
+  size_t vlo = src.indices ? 0 : src.first;
+  size_t vhi = src.indices ? src.vertex_count : src.first + src.count;
+  int out_stride = stride;
+  if constexpr (gs) {
+    assemble_primitives(mode, true, src, prims_, scratch_);
+    const size_t n = prims_.size() / geometry_in_vertices(P::geometry_in);
+    last_.primitives_in = n;
+    geometry_stage(program, n, stride);
+    list.cls = P::geometry_out == GeometryOut::points       ? PrimitiveClass::points
+               : P::geometry_out == GeometryOut::line_strip ? PrimitiveClass::lines
+                                                            : PrimitiveClass::triangles;
+    list.count = gids_.size();
+    list.verts = gprims_.data();
+    list.ids = gids_.data();
+    pt = gpt_.data();
+    out_stride = 4 + KF;
+    vlo = 0;
+    vhi = gpt_.size() / out_stride;
+  } else {
+    list.cls = primitive_class(mode);
+    if (mode == Topology::triangles && !src.restart) {
+      list.count = src.size() / 3;  // read straight from the source
+      list.src = &src;
+    } else {
+      assemble_primitives(mode, false, src, prims_, scratch_);
+      list.count = prims_.size() / vertices_per_primitive(mode, false);
+      list.verts = prims_.data();
+    }
+    last_.primitives_in = list.count;
+  }
+  last_.primitives_out = list.count;
   const auto t2 = clock::now();
+
+  const SetupParams sp = make_setup_params(state, width, height, out_stride);
+  setup_phase(list, pt, vlo, vhi, sp);
+  const auto t3 = clock::now();
 
   RasterJob job;
   job.state = &state;
@@ -251,7 +356,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   job.depth_test = state.depth_test && fb.depth != nullptr;
   job.chunks = chunks_.data();
   job.num_chunks = num_chunks_;
-  job.pt = pt_.data();
+  job.pt = pt;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
   counters_.assign(tiles, RasterCounters{});
   job.counters = counters_.data();
@@ -263,10 +368,11 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     else if (wide) raster_tile_avx512<P, false>(job, program, static_cast<int>(tile));
     else raster_tile_generic<P, false>(job, program, static_cast<int>(tile));
   });
-  const auto t3 = clock::now();
+  const auto t4 = clock::now();
   last_.seconds_vertex = std::chrono::duration<double>(t1 - t0).count();
-  last_.seconds_setup = std::chrono::duration<double>(t2 - t1).count();
-  last_.seconds_raster = std::chrono::duration<double>(t3 - t2).count();
+  last_.seconds_geometry = std::chrono::duration<double>(t2 - t1).count();
+  last_.seconds_setup = std::chrono::duration<double>(t3 - t2).count();
+  last_.seconds_raster = std::chrono::duration<double>(t4 - t3).count();
   finish_stats(tiles);
 }
 

@@ -240,6 +240,9 @@ SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, i
   sp.polygon_offset = s.polygon_offset;
   sp.offset_factor = s.offset_factor;
   sp.offset_units = s.offset_units;
+  // Wide lines take the nearest whole width, at least 1 (§14.5.2.1).
+  sp.line_width = std::max(1, static_cast<int>(std::lround(s.line_width)));
+  sp.point_size = s.point_size;
   sp.stride = stride;
   sp.tiles_x = (fb_width + kTileSize - 1) / kTileSize;
   sp.tiles_y = (fb_height + kTileSize - 1) / kTileSize;
@@ -332,6 +335,182 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   }
   // The clipped polygon is convex: a fan from its first vertex.
   for (int i = 1; i + 1 < n; ++i) setup_piece(w[0], w[i], w[i + 1], src, sp, chunk);
+}
+
+
+namespace {
+
+// Window depth of NDC z (GL 4.5 §13.6.1).
+inline double window_z(double ndc_z, const SetupParams& sp) {
+  return ndc_z * ((sp.depth_far - sp.depth_near) * 0.5) + (sp.depth_near + sp.depth_far) * 0.5;
+}
+
+// Pixel centres X * 256 + 128 inside [lo, hi] (sub-pixel units): first and last pixel.
+inline int32_t first_centre(int64_t lo) { return static_cast<int32_t>(floor_div(lo - kSubpixels / 2 + kSubpixels - 1, kSubpixels)); }
+inline int32_t last_centre(int64_t hi) { return static_cast<int32_t>(floor_div(hi - kSubpixels / 2, kSubpixels)); }
+
+// Appends t to the chunk and to the bins of the tiles its box touches; `keep(tx, ty)`
+// may reject a tile.
+template <class Keep>
+void bin(const SetupTri& t, const SetupParams& sp, Chunk& chunk, Keep keep) {
+  const uint32_t index = static_cast<uint32_t>(chunk.tris.size());
+  chunk.tris.push_back(t);
+  for (int ty = t.y0 / kTileSize; ty <= t.y1 / kTileSize; ++ty) {
+    for (int tx = t.x0 / kTileSize; tx <= t.x1 / kTileSize; ++tx) {
+      if (keep(tx, ty)) chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
+    }
+  }
+}
+
+}  // namespace
+
+bool diamond_exit(const SetupTri& t, int64_t xc, int64_t yc) {
+  // Inside the open diamond: s1 (x - xc) + s2 (y - yc) < 1/2 for all four sign pairs, with
+  // (x, y) = a + t d. Each is c + t e < H: an upper bound on t where e > 0, a lower one
+  // where e < 0. Bounds are fractions n / m with m > 0, compared by cross-multiplying
+  // (|n|, |m| < 2^27: the products fit 64 bits).
+  constexpr int64_t H = kSubpixels / 2;
+  int64_t lo_n = 0, lo_m = 0, hi_n = 0, hi_m = 0;
+  bool have_lo = false, have_hi = false;
+  for (int s1 = -1; s1 <= 1; s1 += 2) {
+    for (int s2 = -1; s2 <= 1; s2 += 2) {
+      const int64_t c = s1 * (t.lx - xc) + s2 * (t.ly - yc);
+      const int64_t e = s1 * int64_t(t.ldx) + s2 * int64_t(t.ldy);
+      const int64_t n = H - c;  // t e < n
+      if (e == 0) {
+        if (n <= 0) return false;
+      } else if (e > 0) {
+        if (!have_hi || n * hi_m < hi_n * e) { hi_n = n; hi_m = e; have_hi = true; }
+      } else {
+        const int64_t ln = -n, lm = -e;  // t > ln / lm
+        if (!have_lo || ln * lo_m > lo_n * lm) { lo_n = ln; lo_m = lm; have_lo = true; }
+      }
+    }
+  }
+  if (!have_lo || !have_hi) return false;  // only a zero-length segment: never set up
+  // The segment enters and leaves the interior (lo < hi), and leaves it within the
+  // segment: 0 < hi <= 1 (an end point inside the diamond does not exit it).
+  return lo_n * hi_m < hi_n * lo_m && hi_n > 0 && hi_n <= hi_m;
+}
+
+void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode;
+  if ((c0 | c1) & kNonFinite) return;
+  if (c0 & c1) return;
+  const int stride = sp.stride;
+  const Clip A = to_clip(pt + size_t(r0) * stride), B = to_clip(pt + size_t(r1) * stride);
+  // Liang-Barsky against the planes an endpoint is outside of: the visible part is
+  // s in [s0, s1] of A + s (B - A), in clip space (GL 4.5 §13.5).
+  double s0 = 0.0, s1 = 1.0;
+  const unsigned planes = c0 | c1;
+  for (int p = 0; p < kPlanes; ++p) {
+    if (!(planes & (1u << p))) continue;
+    const double da = plane_distance(p, A, sp), db = plane_distance(p, B, sp);
+    if (da < 0.0 && db < 0.0) return;
+    if (da < 0.0) s0 = std::max(s0, da / (da - db));
+    else if (db < 0.0) s1 = std::min(s1, da / (da - db));
+  }
+  if (!(s0 < s1)) return;
+  auto at = [&](double s) {
+    return Clip{A.x + s * (B.x - A.x), A.y + s * (B.y - A.y), A.z + s * (B.z - A.z), A.w + s * (B.w - A.w)};
+  };
+  const Clip P0 = s0 > 0.0 ? at(s0) : A, P1 = s1 < 1.0 ? at(s1) : B;
+  if (!(P0.w > 0.0 && P1.w > 0.0)) return;
+  const WinVertex W0 = s0 > 0.0 ? project(P0, sp) : win[r0];
+  const WinVertex W1 = s1 < 1.0 ? project(P1, sp) : win[r1];
+  SetupTri t;
+  t.kind = PrimKind::line;
+  t.lx = W0.X;
+  t.ly = W0.Y;
+  t.ldx = W1.X - W0.X;
+  t.ldy = W1.Y - W0.Y;
+  if (t.ldx == 0 && t.ldy == 0) return;  // no segment left to exit a diamond
+  t.xmajor = std::abs(t.ldx) >= std::abs(t.ldy);
+  t.lwidth = sp.line_width;
+  // Box: the endpoints' pixels, widened across the line by half the width, plus one.
+  const int64_t pad = (int64_t(t.lwidth) / 2 + 1) * kSubpixels;
+  const int64_t padx = t.xmajor ? kSubpixels : pad, pady = t.xmajor ? pad : kSubpixels;
+  t.x0 = std::max<int32_t>(first_centre(std::min(W0.X, W1.X) - padx), sp.area_x0);
+  t.x1 = std::min<int32_t>(last_centre(std::max(W0.X, W1.X) + padx), sp.area_x1);
+  t.y0 = std::max<int32_t>(first_centre(std::min(W0.Y, W1.Y) - pady), sp.area_y0);
+  t.y1 = std::min<int32_t>(last_centre(std::max(W0.Y, W1.Y) + pady), sp.area_y1);
+  if (t.x0 > t.x1 || t.y0 > t.y1) return;
+
+  // Planes of t' along the visible segment (eq. 14.2), then of 1/w, of s / w (so that
+  // s = a1 / q is B's perspective-correct weight, eq. 14.3) and of window depth.
+  const double ox = t.x0 + 0.5, oy = t.y0 + 0.5;
+  const double px = W0.X / double(kSubpixels), py = W0.Y / double(kSubpixels);
+  const double ex = t.ldx / double(kSubpixels), ey = t.ldy / double(kSubpixels);
+  const double l2 = ex * ex + ey * ey;
+  const double tp[3] = {((ox - px) * ex + (oy - py) * ey) / l2, ex / l2, ey / l2};
+  const double iw0 = 1.0 / P0.w, iw1 = 1.0 / P1.w;
+  const double z0 = window_z(P0.z / P0.w, sp), z1 = window_z(P1.z / P1.w, sp);
+  for (int k = 0; k < 3; ++k) {
+    const double base = k == 0 ? 1.0 : 0.0;
+    t.q[k] = static_cast<float>(base * iw0 + tp[k] * (iw1 - iw0));
+    t.a1[k] = static_cast<float>(base * s0 * iw0 + tp[k] * (s1 * iw1 - s0 * iw0));
+    t.a2[k] = 0.0f;
+    t.z[k] = static_cast<float>(base * z0 + tp[k] * (z1 - z0));
+  }
+  t.ox = static_cast<float>(ox);
+  t.oy = static_cast<float>(oy);
+  // Window-space weight of B is a1 w_B: exact for an unclipped line.
+  t.w1 = static_cast<float>(B.w);
+  t.w2 = 0.0f;
+  t.v[0] = r0;
+  t.v[1] = t.v[2] = r1;  // the last vertex provokes
+  t.prim_id = prim_id;
+  t.front = true;
+  for (int k = 0; k < 3; ++k) t.A[k] = t.B[k] = 0, t.C[k] = 0;
+
+  // Tiles farther from the line than its half width (plus a pixel) are skipped.
+  const int64_t reach = (int64_t(t.lwidth) / 2 + 2) * kSubpixels * std::max(std::abs(t.ldx), std::abs(t.ldy));
+  bin(t, sp, chunk, [&](int tx, int ty) {
+    int64_t lo = INT64_MAX, hi = INT64_MIN;
+    for (int c = 0; c < 4; ++c) {
+      const int64_t x = int64_t(tx * kTileSize + (c & 1) * kTileSize) * kSubpixels;
+      const int64_t y = int64_t(ty * kTileSize + (c >> 1) * kTileSize) * kSubpixels;
+      const int64_t e = -int64_t(t.ldy) * (x - t.lx) + int64_t(t.ldx) * (y - t.ly);
+      lo = std::min(lo, e);
+      hi = std::max(hi, e);
+    }
+    return lo <= reach && hi >= -reach;
+  });
+}
+
+void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t prim_id,
+                 const SetupParams& sp, Chunk& chunk) {
+  if (win[r].outcode & kNonFinite) return;
+  const Clip P = to_clip(pt + size_t(r) * sp.stride);
+  // Points are clipped by their vertex against the view volume itself (§13.5).
+  if (!(P.w > 0.0) || std::abs(P.x) > P.w || std::abs(P.y) > P.w || std::abs(P.z) > P.w) return;
+  const WinVertex W = win[r];
+  // Centres c with X - s/2 <= c < X + s/2, c = 256 i + 128, all doubled to stay integer.
+  const int64_t s = std::llround(sp.point_size * kSubpixels);
+  auto ceil_div = [](int64_t a, int64_t b) { return -floor_div(-a, b); };
+  SetupTri t;
+  t.kind = PrimKind::point;
+  t.x0 = static_cast<int32_t>(std::max<int64_t>(ceil_div(2 * int64_t(W.X) - s - kSubpixels, 2 * kSubpixels), sp.area_x0));
+  t.x1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.X) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_x1));
+  t.y0 = static_cast<int32_t>(std::max<int64_t>(ceil_div(2 * int64_t(W.Y) - s - kSubpixels, 2 * kSubpixels), sp.area_y0));
+  t.y1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.Y) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_y1));
+  if (t.x0 > t.x1 || t.y0 > t.y1) return;
+  t.ox = static_cast<float>(t.x0 + 0.5);
+  t.oy = static_cast<float>(t.y0 + 0.5);
+  for (int k = 0; k < 3; ++k) {
+    const double base = k == 0 ? 1.0 : 0.0;
+    t.q[k] = static_cast<float>(base / P.w);
+    t.a1[k] = t.a2[k] = 0.0f;
+    t.z[k] = static_cast<float>(base * window_z(P.z / P.w, sp));
+    t.A[k] = t.B[k] = 0;
+    t.C[k] = 0;
+  }
+  t.w1 = t.w2 = 0.0f;
+  t.v[0] = t.v[1] = t.v[2] = r;
+  t.prim_id = prim_id;
+  t.front = true;
+  bin(t, sp, chunk, [](int, int) { return true; });
 }
 
 }  // namespace xh

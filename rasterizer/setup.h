@@ -38,8 +38,23 @@ inline constexpr int kSubpixels = 1 << kSubpixelBits;
 inline constexpr int kTileSize = 64;       // pixels; a multiple of the 4x4 block
 inline constexpr int kGuardBand = 1 << 15;  // pixels either side of the origin
 
-// One triangle (or one piece of a clipped one) ready to rasterize. Edge k is opposite
-// corner k of the piece, in counter-clockwise window order.
+// Lines and points (GL 4.5 §14.4, §14.5), also stated once:
+// - A width-1 line produces the pixels whose diamond |x - xc| + |y - yc| < 1/2 the
+//   segment exits (§14.5.1), decided exactly in integers on the snapped endpoints: a
+//   strip's shared vertex is drawn once, by the segment that leaves it.
+// - A wider line is GL's non-antialiased wide line (§14.5.2.1): the same columns (x-major)
+//   or rows (y-major), each extended to a run of round(width) pixels across the line, so
+//   its width in pixels is constant.
+// - Values along a line use t = (p - pa).(pb - pa) / |pb - pa|^2 of the fragment centre
+//   (eq. 14.2), perspective-corrected with the endpoints' w; clipping (near, far, guard
+//   band) shortens the segment, and t runs over the visible part.
+// - A point of size s covers the pixels whose centres lie in the square of side s around
+//   it, left and bottom sides included (§14.4); a point whose vertex is outside the view
+//   volume is discarded (§13.5). gl_FrontFacing is true for both.
+enum class PrimKind : uint8_t { triangle, line, point };
+
+// One triangle (or one piece of a clipped one), line or point ready to rasterize. Edge k
+// of a triangle is opposite corner k of the piece, in counter-clockwise window order.
 struct SetupTri {
   int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
   int64_t C[3];        // fill-rule bias folded in: a sample is inside iff E_k >= 0 for all k
@@ -54,6 +69,11 @@ struct SetupTri {
   uint32_t v[3];       // post-transform indices of the original triangle's vertices
   uint32_t prim_id;    // gl_PrimitiveID
   bool front;          // gl_FrontFacing
+  PrimKind kind = PrimKind::triangle;
+  // Lines: the visible segment's snapped endpoints (sub-pixel units) in drawing order,
+  // its direction, width in whole pixels, and whether it is x-major (|dx| >= |dy|).
+  bool xmajor = false;
+  int32_t lx = 0, ly = 0, ldx = 0, ldy = 0, lwidth = 1;
 };
 
 // Per chunk of primitives: its setup output and its bins. Reused from frame to frame
@@ -74,6 +94,8 @@ struct SetupParams {
   FrontFace front_face = FrontFace::ccw;
   bool polygon_offset = false;
   float offset_factor = 0, offset_units = 0;
+  int line_width = 1;       // pixels, rounded (§14.5.2.1)
+  double point_size = 1.0;  // pixels
   int stride = 4;           // floats per post-transform vertex: 4 (gl_Position) + varyings
   int tiles_x = 0, tiles_y = 0;
   // Guard-band clip planes in NDC: x <= gx1 w, x >= gx0 w, same for y.
@@ -99,6 +121,16 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 // Appends 0..n SetupTris to `chunk`.
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
+
+// Clips, sets up and bins one line (r0 -> r1) or point (r).
+void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
+void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t prim_id,
+                 const SetupParams& sp, Chunk& chunk);
+
+// Diamond-exit test (GL 4.5 §14.5.1) of the line t against the pixel whose centre is
+// (xc, yc) in sub-pixel units, exact in integers.
+bool diamond_exit(const SetupTri& t, int64_t xc, int64_t yc);
 
 // Resets a chunk for a new draw with `tiles` bins.
 void reset_chunk(Chunk& chunk, int tiles);

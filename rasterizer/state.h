@@ -9,15 +9,29 @@
 namespace xh {
 
 inline constexpr int kMaxDrawBuffers = 8;  // GL_MAX_DRAW_BUFFERS (GL 4.5 minimum)
+inline constexpr float kMaxLineWidth = 255.0f;  // ALIASED_LINE_WIDTH_RANGE upper end
+inline constexpr float kMaxPointSize = 255.0f;  // POINT_SIZE_RANGE upper end
 
+// Primitive modes (GL 4.5 §10.1). The adjacency modes (§10.1.11-14) carry each
+// primitive's neighbouring vertices for a geometry stage; without one they draw as their
+// base mode and the adjacent vertices are ignored.
 enum class Topology : uint8_t {
   points,
   lines,
   line_strip,
+  line_loop,
   triangles,
   triangle_strip,
   triangle_fan,
+  lines_adjacency,
+  line_strip_adjacency,
+  triangles_adjacency,
+  triangle_strip_adjacency,
 };
+inline constexpr Topology kLastTopology = Topology::triangle_strip_adjacency;
+
+// What a mode's primitives are once assembled.
+enum class PrimitiveClass : uint8_t { points, lines, triangles };
 
 enum class IndexType : uint8_t { u8, u16, u32 };
 
@@ -94,6 +108,11 @@ struct DrawState {
   // triangles only: in GL it does not apply to lines, so offset the filled pass instead.
   bool polygon_offset = false;
   float offset_factor = 0.0f, offset_units = 0.0f;
+
+  // glLineWidth: widths above 1 are rounded to whole pixels (GL 4.5 §14.5.2.1, non-
+  // antialiased wide lines); glPointSize: the side of a point's square, in pixels.
+  float line_width = 1.0f;
+  float point_size = 1.0f;
 
   std::array<BlendState, kMaxDrawBuffers> blend{};
   std::array<ColorMask, kMaxDrawBuffers> color_mask{};

@@ -79,8 +79,12 @@ TEST(Errors, BadFramebufferAndState) {
 TEST(Errors, UnsupportedModesAndFormats) {
   CountTarget t(8, 8);
   Renderer r(1);
-  expect_refused([&] { draw(r, t.state, t.fb, CountProgram{}, kTri, Topology::points); },
-                 "points and lines", t);
+  DrawState wide = t.state;
+  wide.line_width = 0.0f;
+  expect_refused([&] { draw(r, wide, t.fb, CountProgram{}, kTri, Topology::lines); }, "line width", t);
+  wide.line_width = 1.0f;
+  wide.point_size = 1e9f;
+  expect_refused([&] { draw(r, wide, t.fb, CountProgram{}, kTri, Topology::points); }, "point size", t);
   expect_refused([&] { draw(r, t.state, t.fb, CountProgram{}, kTri, static_cast<Topology>(77)); },
                  "unknown primitive mode 77", t);
   expect_refused([&] {
