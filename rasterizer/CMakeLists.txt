@@ -1,5 +1,6 @@
 # The core: GLM + threads only. Knows buffers, textures and stages, never files or filters.
 add_library(crosshatch_rasterizer
+  adjacency.cpp
   assembly.cpp
   renderer.cpp
   setup.cpp
