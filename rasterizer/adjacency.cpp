@@ -34,7 +34,7 @@ struct Key3Hash {
 };
 
 // weld[v] = the first vertex (in index order) at v's position: deterministic.
-void weld_positions(std::span<const glm::vec3> p, float eps, std::vector<uint32_t>& weld) {
+void weld_into(std::span<const glm::vec3> p, float eps, std::vector<uint32_t>& weld) {
   const size_t n = p.size();
   weld.resize(n);
   if (eps > 0.0f) {
@@ -85,6 +85,13 @@ void weld_positions(std::span<const glm::vec3> p, float eps, std::vector<uint32_
 
 }  // namespace
 
+std::vector<uint32_t> weld_positions(std::span<const glm::vec3> positions, float weld_epsilon) {
+  if (!(weld_epsilon >= 0.0f) || !std::isfinite(weld_epsilon)) throw Error("weld: epsilon must be finite and >= 0");
+  std::vector<uint32_t> weld;
+  weld_into(positions, weld_epsilon, weld);
+  return weld;
+}
+
 AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<const glm::vec3> positions,
                                 std::vector<uint32_t>& adjacency, const AdjacencyOptions& options) {
   if (indices.size() % 3 != 0) {
@@ -104,7 +111,7 @@ AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<con
   rep.triangles = tris;
   rep.vertices = positions.size();
   std::vector<uint32_t> weld;
-  weld_positions(positions, options.weld_epsilon, weld);
+  weld_into(positions, options.weld_epsilon, weld);
   for (size_t v = 0; v < weld.size(); ++v) {
     if (weld[v] == v) ++rep.unique_positions;
     else ++rep.welded_vertices;

@@ -44,6 +44,9 @@ struct AdjacencyReport {
   size_t degenerate_triangles = 0;  // two or three corners at one welded position
 };
 
+// The weld policy alone: weld[v] = the first vertex (in index order) at v's position.
+std::vector<uint32_t> weld_positions(std::span<const glm::vec3> positions, float weld_epsilon = 0.0f);
+
 // Throws xh::Error when the index count is not a multiple of 3 or an index is out of
 // range (naming the first bad one). `adjacency` gets 2 * indices.size() indices.
 AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<const glm::vec3> positions,

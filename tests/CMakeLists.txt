@@ -10,7 +10,8 @@ add_executable(crosshatch_tests
   rasterizer/test_errors.cpp
   rasterizer/test_geometry.cpp
   rasterizer/test_lines.cpp
-  rasterizer/test_adjacency.cpp)
+  rasterizer/test_adjacency.cpp
+  io/test_teapot.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosshatch_tests PRIVATE crosshatch_io crosshatch_npr GTest::gtest_main crosshatch_flags)
 include(GoogleTest)
