@@ -11,6 +11,8 @@ packages=(
   libglm-dev libtbb-dev
   # apps: command-line parsing
   libcli11-dev
+  # io: glTF
+  libtinygltf-dev nlohmann-json3-dev
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
 )

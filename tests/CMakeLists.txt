@@ -11,8 +11,11 @@ add_executable(crosshatch_tests
   rasterizer/test_geometry.cpp
   rasterizer/test_lines.cpp
   rasterizer/test_adjacency.cpp
-  io/test_teapot.cpp)
+  io/test_teapot.cpp
+  io/test_gltf.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
+# Shared test data beside the project (absent in a user's clone: those tests skip).
+target_compile_definitions(crosshatch_tests PRIVATE CROSSHATCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_link_libraries(crosshatch_tests PRIVATE crosshatch_io crosshatch_npr GTest::gtest_main crosshatch_flags)
 include(GoogleTest)
 gtest_discover_tests(crosshatch_tests DISCOVERY_TIMEOUT 60)
