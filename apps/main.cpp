@@ -1,24 +1,33 @@
 // crosshatch: the command-line front end.
 //
-//   crosshatch render [--scene torus:NUxNV] [--size WxH] [--threads N] [--path simd|scalar]
+//   crosshatch render [--scene teapot[:N]|torus:NUxNV|FILE.gltf|FILE.glb] [--size WxH]
+//                     [--threads N] [--path simd|scalar] [--outlines] [--line-width PX]
 //                     [-o FILE.ppm]
 //
 // Errors (bad options, bad values, failed writes) print one line, "crosshatch: what",
 // and exit with status 2 (usage) or 1 (everything else); no partial output is left.
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 
+#include "io/gltf.h"
 #include "io/ppm.h"
+#include "io/teapot.h"
 #include "io/torus.h"
 #include "npr/camera.h"
 #include "npr/diffuse.h"
+#include "npr/outline.h"
+#include "rasterizer/adjacency.h"
 #include "rasterizer/renderer.h"
 
 namespace {
 
 struct RenderOptions {
-  std::string scene = "torus:60x50";
+  std::string scene = "teapot";
+  bool outlines = false;
+  float line_width = 2.0f;
   std::string size = "1280x720";
   int threads = 0;
   std::string path = "simd";
@@ -34,15 +43,90 @@ void parse_size(const std::string& s, int& w, int& h) {
   }
 }
 
+// Smooth normals where a file has none: area-weighted face normals summed over the
+// triangles that share a position (so UV seams do not crease).
+void generate_normals(xh::Mesh& m) {
+  const std::vector<uint32_t> weld = xh::weld_positions(m.positions);
+  std::vector<glm::vec3> acc(m.positions.size(), glm::vec3(0.0f));
+  for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+    const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]], c = m.positions[m.indices[t + 2]];
+    const glm::vec3 n = glm::cross(b - a, c - a);  // length = twice the area
+    for (int k = 0; k < 3; ++k) acc[weld[m.indices[t + k]]] += n;
+  }
+  m.normals.resize(m.positions.size());
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const glm::vec3 n = acc[weld[v]];
+    const float l = glm::length(n);
+    m.normals[v] = l > 0.0f && std::isfinite(l) ? n / l : glm::vec3(0.0f, 1.0f, 0.0f);
+  }
+}
+
+// The scene as one mesh in world space.
+xh::Mesh load_scene(const std::string& scene) {
+  if (scene == "teapot") return xh::make_teapot();
+  if (scene.rfind("teapot:", 0) == 0) {
+    char extra = 0;
+    int n = 0;
+    if (std::sscanf(scene.c_str() + 7, "%d%c", &n, &extra) != 1) {
+      throw xh::Error("--scene '" + scene + "': expected teapot:N (subdivisions per patch)");
+    }
+    return xh::make_teapot(n);
+  }
+  if (scene.rfind("torus:", 0) == 0) {
+    int nu = 0, nv = 0;
+    xh::parse_torus_size(scene.substr(6), nu, nv);
+    return xh::make_torus(nu, nv);
+  }
+  const auto dot = scene.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : scene.substr(dot);
+  if (ext != ".gltf" && ext != ".glb") {
+    throw xh::Error("--scene '" + scene + "': expected teapot, teapot:N, torus:NUxNV or a .gltf/.glb file");
+  }
+  const xh::GltfScene g = xh::load_gltf(scene);
+  for (const std::string& w : g.warnings) std::fprintf(stderr, "crosshatch: warning: %s: %s\n", scene.c_str(), w.c_str());
+  xh::Mesh m;
+  bool normals = true;
+  for (const xh::ScenePrimitive& p : g.primitives) normals = normals && p.has_normals;
+  for (const xh::ScenePrimitive& p : g.primitives) {
+    const uint32_t base = static_cast<uint32_t>(m.positions.size());
+    m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
+    if (normals) m.normals.insert(m.normals.end(), p.mesh.normals.begin(), p.mesh.normals.end());
+    for (uint32_t i : p.mesh.indices) m.indices.push_back(base + i);
+  }
+  if (m.indices.empty()) throw xh::Error(scene + ": the scene has no triangles to draw");
+  if (!normals) generate_normals(m);
+  return m;
+}
+
+// A camera that frames the mesh's bounding sphere from above and to the front-right.
+xh::Camera frame(const xh::Mesh& m, float aspect) {
+  glm::vec3 lo(m.positions[0]), hi(m.positions[0]);
+  for (const glm::vec3& p : m.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const glm::vec3 c = (lo + hi) * 0.5f;
+  const float r = std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+  xh::Camera cam;
+  const float half = glm::radians(cam.fov_y_degrees) * 0.5f;
+  const float fit = std::min(std::sin(half), std::sin(half) * aspect);
+  const float d = r / fit * 1.02f;
+  const glm::vec3 dir = glm::normalize(glm::vec3(0.55f, 0.45f, 1.0f));
+  cam.target = c;
+  cam.eye = c + dir * d;
+  cam.near_plane = std::max(d - r * 1.5f, d * 0.01f);
+  cam.far_plane = d + r * 1.5f;
+  return cam;
+}
+
 int render(const RenderOptions& o) {
   int w = 0, h = 0;
   parse_size(o.size, w, h);
-  if (o.scene.rfind("torus:", 0) != 0) {
-    throw xh::Error("--scene '" + o.scene + "': expected torus:NUxNV (e.g. torus:60x50)");
+  if (!(o.line_width > 0.0f && o.line_width <= xh::kMaxLineWidth)) {
+    throw xh::Error("--line-width " + std::to_string(o.line_width) + " is outside (0, 255]");
   }
-  int nu = 0, nv = 0;
-  xh::parse_torus_size(o.scene.substr(6), nu, nv);
-  const xh::Mesh mesh = xh::make_torus(nu, nv);
+  const bool torus = o.scene.rfind("torus:", 0) == 0;
+  const xh::Mesh mesh = load_scene(o.scene);
 
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
@@ -55,9 +139,13 @@ int render(const RenderOptions& o) {
   fb.color[0] = &color;
   fb.depth = &depth;
 
+  // The benchmark torus keeps the benchmark's camera and model matrix (issue 10).
+  const float aspect = float(w) / float(h);
+  const xh::Camera camera = torus ? xh::Camera{} : frame(mesh, aspect);
+  const glm::mat4 model = torus ? glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0)) : glm::mat4(1.0f);
+  const xh::Transforms tf = xh::make_transforms(camera, model, aspect);
   xh::Diffuse program;
-  const glm::mat4 model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
-  program.set_transforms(xh::make_transforms(xh::Camera{}, model, float(w) / float(h)));
+  program.set_transforms(tf);
 
   std::vector<xh::Diffuse::Attribs<float>> verts(mesh.positions.size());
   for (size_t i = 0; i < verts.size(); ++i) {
@@ -67,16 +155,45 @@ int render(const RenderOptions& o) {
   xh::DrawState state;
   state.viewport = {0, 0, w, h};
   state.depth_test = true;
-  state.cull = xh::CullFace::back;
+  // Open meshes (the teapot's rims) show their inside: cull only the closed torus.
+  state.cull = torus ? xh::CullFace::back : xh::CullFace::none;
+  if (o.outlines) {
+    // Lines get no polygon offset in GL: push the filled pass back instead.
+    state.polygon_offset = true;
+    const glm::vec2 off = xh::Outline::filled_pass_offset(o.line_width);
+    state.offset_factor = off.x;
+    state.offset_units = off.y;
+  }
   const xh::IndexBuffer ib{xh::IndexType::u32, mesh.indices.data(), mesh.indices.size()};
   renderer.draw_elements(state, fb, program, std::span<const xh::Diffuse::Attribs<float>>(verts),
                          xh::Topology::triangles, ib);
+  uint64_t fragments = renderer.last_draw().fragments, lines = 0;
+  if (o.outlines) {
+    std::vector<uint32_t> adj;
+    xh::build_adjacency(mesh.indices, mesh.positions, adj);
+    xh::Outline outline;
+    outline.set_transforms(tf);
+    std::vector<xh::Outline::Attribs<float>> ov(verts.size());
+    for (size_t i = 0; i < ov.size(); ++i) {
+      ov[i].position = verts[i].position;
+      ov[i].normal = verts[i].normal;
+    }
+    xh::DrawState ls;
+    ls.viewport = state.viewport;
+    ls.depth_test = true;
+    ls.depth_func = xh::CompareFunc::lequal;
+    ls.depth_write = false;
+    ls.line_width = o.line_width;
+    const xh::IndexBuffer aib{xh::IndexType::u32, adj.data(), adj.size()};
+    renderer.draw_elements(ls, fb, outline, std::span<const xh::Outline::Attribs<float>>(ov),
+                           xh::Topology::triangles_adjacency, aib);
+    fragments += renderer.last_draw().fragments;
+    lines = renderer.last_draw().primitives_out;
+  }
   xh::write_ppm(color, o.output);
-  const auto& s = renderer.last_draw();
-  std::printf("crosshatch: %s %dx%d, %zu triangles, %llu fragments, %d threads, %s path -> %s\n",
-              o.scene.c_str(), w, h, mesh.triangle_count(),
-              static_cast<unsigned long long>(s.fragments), renderer.threads(), o.path.c_str(),
-              o.output.c_str());
+  std::printf("crosshatch: %s %dx%d, %zu triangles, %llu lines, %llu fragments, %d threads, %s path -> %s\n",
+              o.scene.c_str(), w, h, mesh.triangle_count(), static_cast<unsigned long long>(lines),
+              static_cast<unsigned long long>(fragments), renderer.threads(), o.path.c_str(), o.output.c_str());
   return 0;
 }
 
@@ -87,7 +204,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RenderOptions ro;
   CLI::App* render_cmd = app.add_subcommand("render", "render a scene to an image");
-  render_cmd->add_option("--scene", ro.scene, "built-in scene: torus:NUxNV")->capture_default_str();
+  render_cmd->add_option("--scene", ro.scene, "teapot, teapot:N (subdivisions), torus:NUxNV, or a .gltf/.glb file")
+      ->capture_default_str();
+  render_cmd->add_flag("--outlines", ro.outlines, "draw silhouette and border edges (geometry stage)");
+  render_cmd->add_option("--line-width", ro.line_width, "outline width in pixels")->capture_default_str();
   render_cmd->add_option("--size", ro.size, "image size WxH")->capture_default_str();
   render_cmd->add_option("--threads", ro.threads, "worker threads (0 = all hardware threads)")
       ->check(CLI::Range(0, 256))

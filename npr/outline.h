@@ -19,6 +19,7 @@
 //                                 gl_Position = gl_in[b].gl_Position; EmitVertex(); EndPrimitive(); }
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "npr/camera.h"
@@ -34,8 +35,10 @@ struct Outline {
   bool creases = false;        // also draw edges sharper than crease_angle
   float crease_angle = 60.0f;  // degrees between the two faces' normals
 
-  // The filled pass under the lines: glPolygonOffset(factor, units).
-  static constexpr float kFilledPassOffset[2] = {1.0f, 1.0f};
+  // The filled pass under the lines: glPolygonOffset(factor, units). Next to a silhouette
+  // the surface inside it is nearer than the edge by about its depth slope per pixel, and
+  // a line reaches width / 2 pixels inside, so the factor grows with the width.
+  static glm::vec2 filled_pass_offset(float line_width) { return glm::vec2(std::max(1.0f, line_width), 1.0f); }
 
   void set_transforms(const Transforms& t) {
     PVM = t.PVM;

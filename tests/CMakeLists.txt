@@ -27,7 +27,12 @@ target_link_libraries(crosshatch_alloc_tests PRIVATE crosshatch_io crosshatch_np
 gtest_discover_tests(crosshatch_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # The command-line tool: bad options give one line and a non-zero exit, no output file.
-add_test(NAME cli.render_torus COMMAND crosshatch render --size 64x48 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_torus.ppm)
+add_test(NAME cli.render_torus COMMAND crosshatch render --scene torus:60x50 --size 64x48 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_torus.ppm)
+add_test(NAME cli.render_teapot_outlines COMMAND crosshatch render --outlines --size 96x64 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_teapot.ppm)
+add_test(NAME cli.bad_scene COMMAND crosshatch render --scene nothing.obj -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_scene.ppm)
+set_tests_properties(cli.bad_scene PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_line_width COMMAND crosshatch render --outlines --line-width 0 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_lw.ppm)
+set_tests_properties(cli.bad_line_width PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.unknown_option COMMAND crosshatch render --no-such-option)
 set_tests_properties(cli.unknown_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.bad_size COMMAND crosshatch render --size 100000x100000 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.ppm)
