@@ -465,8 +465,33 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   }
 }
 
-// A point: every pixel of its box (setup.h).
+// Lines and points shade through one out-of-line copy of shade_block per ISA (the
+// triangle loop keeps its own inlined copy): compile time and code size stay bounded
+// while every copy is still compiled for its instruction set.
 template <class P, bool Scalar>
+__attribute__((noinline, flatten)) void shade_block_generic(
+    const RasterJob& job, const P& prog, const SetupTri& t,
+    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
+    RasterCounters& counters) {
+  shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+}
+template <class P, bool Scalar>
+__attribute__((noinline, flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) void shade_block_avx512(
+    const RasterJob& job, const P& prog, const SetupTri& t,
+    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
+    RasterCounters& counters) {
+  shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+}
+template <class P, bool Scalar, bool Wide>
+XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
+                                    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx,
+                                    int by, uint32_t cov, RasterCounters& counters) {
+  if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+  else shade_block_generic<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+}
+
+// A point: every pixel of its box (setup.h).
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
                             int rx1, int ry1, RasterCounters& counters) {
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -476,7 +501,7 @@ XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri&
   const TriVaryings<K> tv = make_varyings<P>(job, t);
   for (int by = y0 & ~3; by <= y1; by += 4) {
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
-      shade_block<P, Scalar>(job, prog, t, tv, bx, by, rect_mask(bx, by, x0, y0, x1, y1), counters);
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, bx, by, rect_mask(bx, by, x0, y0, x1, y1), counters);
     }
   }
 }
@@ -484,7 +509,7 @@ XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri&
 // A line (setup.h): per block column (x-major) or row (y-major) of four, the diamond-exit
 // pixel of each column or row, widened to the line width across the line; then the
 // blocks those runs touch, each shaded once with its mask.
-template <class P, bool Scalar>
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
                            int rx1, int ry1, RasterCounters& counters) {
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -533,13 +558,12 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
         }
       }
       if (!cov) continue;
-      if (xm) shade_block<P, Scalar>(job, prog, t, tv, ub, vb, cov, counters);
-      else shade_block<P, Scalar>(job, prog, t, tv, vb, ub, cov, counters);
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, xm ? ub : vb, xm ? vb : ub, cov, counters);
     }
   }
 }
 
-template <class P, bool Scalar>
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   const SetupParams& sp = *job.sp;
   const int tx = tile % sp.tiles_x, ty = tile / sp.tiles_x;
@@ -555,8 +579,8 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
       const SetupTri& t = chunk.tris[index];
       switch (t.kind) {
         case PrimKind::triangle: raster_triangle<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
-        case PrimKind::line: raster_line<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
-        case PrimKind::point: raster_point<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::line: raster_line<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::point: raster_point<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
       }
     }
   }
@@ -568,12 +592,12 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
 // for that ISA too. Both give the same bits: every operation is IEEE-exact per lane.
 template <class P, bool Scalar>
 __attribute__((flatten)) void raster_tile_generic(const RasterJob& job, const P& prog, int tile) {
-  raster_tile_body<P, Scalar>(job, prog, tile);
+  raster_tile_body<P, Scalar, false>(job, prog, tile);
 }
 template <class P, bool Scalar>
 __attribute__((flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) void raster_tile_avx512(
     const RasterJob& job, const P& prog, int tile) {
-  raster_tile_body<P, Scalar>(job, prog, tile);
+  raster_tile_body<P, Scalar, true>(job, prog, tile);
 }
 
 }  // namespace raster_detail

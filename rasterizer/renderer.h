@@ -262,7 +262,7 @@ void Renderer::geometry_stage(const P& program, size_t prims, int stride) {
       for (int i = 0; i < NI; ++i) {
         const float* v = pt + static_cast<size_t>(ids[p * NI + i]) * stride;
         in.gl_in[i].gl_Position = tvec4<float>(v[0], v[1], v[2], v[3]);
-        if constexpr (K > 0) std::memcpy(&in.v[i], v + 4, sizeof(float) * K);
+        if constexpr (K > 0) std::memcpy(static_cast<void*>(&in.v[i]), v + 4, sizeof(float) * K);
       }
       in.gl_PrimitiveIDIn = static_cast<int>(p);
       GeometryOutputs<GV> out(sink, P::geometry_out, P::max_vertices, static_cast<int>(p));
