@@ -3,6 +3,7 @@ add_library(crosshatch_rasterizer
   adjacency.cpp
   assembly.cpp
   renderer.cpp
+  sampler.cpp
   setup.cpp
   texture.cpp
   thread_pool.cpp)

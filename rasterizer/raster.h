@@ -14,6 +14,7 @@
 #include <cstring>
 
 #include "rasterizer/program.h"
+#include "rasterizer/sampler.h"
 #include "rasterizer/setup.h"
 #include "rasterizer/texture.h"
 
@@ -166,16 +167,34 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
   const size_t base = static_cast<size_t>(by) * tex.pitch() + bx;
   const int pitch = tex.pitch();
   switch (tex.format()) {
-    case Format::rgba8: {
+    case Format::rgba8:
+    case Format::srgb8_alpha8: {
+      // sRGB targets blend in linear space: the destination is decoded, the result
+      // encoded (GL 4.5 §17.3.8-9), lane by lane with the scalar conversions.
+      const bool srgb = tex.format() == Format::srgb8_alpha8;
       uint32_t* p = tex.texels<uint32_t>() + base;
       const vint dst = load_block(p, pitch);
       tvec4<vfloat> src = out.color[j];
       if (bs.enable) {
         // Fixed-point targets: source, destination and factors are clamped to [0, 1].
         src = tvec4<vfloat>(saturate(src.x), saturate(src.y), saturate(src.z), saturate(src.w));
-        const tvec4<vfloat> d(from_unorm8(dst), from_unorm8(dst >> 8), from_unorm8(dst >> 16),
-                              from_unorm8(dst >> 24));
+        tvec4<vfloat> d(from_unorm8(dst), from_unorm8(dst >> 8), from_unorm8(dst >> 16),
+                        from_unorm8(dst >> 24));
+        if (srgb) {
+          for (int i = 0; i < 16; ++i) {
+            d.x.set(i, srgb_to_linear(d.x[i]));
+            d.y.set(i, srgb_to_linear(d.y[i]));
+            d.z.set(i, srgb_to_linear(d.z[i]));
+          }
+        }
         src = blend(bs, job.state->blend_color, src, d);
+      }
+      if (srgb) {
+        for (int i = 0; i < 16; ++i) {
+          src.x.set(i, linear_to_srgb(src.x[i]));
+          src.y.set(i, linear_to_srgb(src.y[i]));
+          src.z.set(i, linear_to_srgb(src.z[i]));
+        }
       }
       vint packed = to_unorm8(src.x) | to_unorm8(src.y) << 8 | to_unorm8(src.z) << 16 |
                     to_unorm8(src.w) << 24;

@@ -1,6 +1,8 @@
 // Texture storage, clears and readback (see texture.h).
 #include "rasterizer/texture.h"
 
+#include "rasterizer/sampler.h"
+
 #include <algorithm>
 #include <cstring>
 
@@ -15,6 +17,7 @@ const char* format_name(Format f) {
     case Format::r32f: return "r32f";
     case Format::r32ui: return "r32ui";
     case Format::depth32f: return "depth32f";
+    case Format::srgb8_alpha8: return "srgb8_alpha8";
   }
   return "unknown";
 }
@@ -26,7 +29,7 @@ Texture::Texture(Format format, int width, int height) : format_(format) {
     throw Error("texture: size " + std::to_string(width) + "x" + std::to_string(height) +
                 " is outside 1.." + std::to_string(kMaxTextureSize));
   }
-  if (static_cast<unsigned>(format) > static_cast<unsigned>(Format::depth32f)) {
+  if (static_cast<unsigned>(format) > static_cast<unsigned>(Format::srgb8_alpha8)) {
     throw Error("texture: unsupported format " + std::to_string(static_cast<int>(format)));
   }
   width_ = width;
@@ -53,6 +56,13 @@ void Texture::clear(const glm::vec4& c, int row_begin, int row_end) {
     case Format::rgba8: {
       const uint32_t v = float_to_unorm8(c.r) | float_to_unorm8(c.g) << 8 |
                          float_to_unorm8(c.b) << 16 | float_to_unorm8(c.a) << 24;
+      std::fill_n(texels<uint32_t>() + first, n, v);
+      break;
+    }
+    case Format::srgb8_alpha8: {
+      // A clear of an sRGB target encodes the colour like any write (GL 4.5 §17.3.9).
+      const uint32_t v = float_to_unorm8(linear_to_srgb(c.r)) | float_to_unorm8(linear_to_srgb(c.g)) << 8 |
+                         float_to_unorm8(linear_to_srgb(c.b)) << 16 | float_to_unorm8(c.a) << 24;
       std::fill_n(texels<uint32_t>() + first, n, v);
       break;
     }
@@ -84,7 +94,8 @@ void Texture::clear_depth(float depth, int row_begin, int row_end) {
 glm::vec4 Texture::read(int x, int y) const {
   const size_t i = static_cast<size_t>(y) * pitch_ + x;
   switch (format_) {
-    case Format::rgba8: {
+    case Format::rgba8:
+    case Format::srgb8_alpha8: {
       const uint32_t v = texels<uint32_t>()[i];
       return glm::vec4(v & 255u, v >> 8 & 255u, v >> 16 & 255u, v >> 24) / 255.0f;
     }

@@ -23,6 +23,8 @@ enum class Format : uint8_t {
   r32f,       // GL_R32F, 4 bytes
   r32ui,      // GL_R32UI, 4 bytes (primitive ids)
   depth32f,   // GL_DEPTH_COMPONENT32F, 4 bytes
+  srgb8_alpha8,  // GL_SRGB8_ALPHA8: rgba8 storage holding sRGB-encoded colour, linear alpha;
+                 // encoded when written (clears, output merge), decoded when sampled
 };
 
 const char* format_name(Format f);
@@ -55,12 +57,13 @@ class Texture {
 
   // Clears, as glClearBuffer*: the whole image (no scissor), or the storage rows
   // [row_begin, row_end) of it (Renderer::clear runs bands of rows in parallel).
-  void clear(const glm::vec4& color, int row_begin = 0, int row_end = -1);  // rgba8, rgba32f, r32f
+  void clear(const glm::vec4& color, int row_begin = 0, int row_end = -1);  // rgba8, srgb8_alpha8, rgba32f, r32f
   void clear_uint(uint32_t value, int row_begin = 0, int row_end = -1);     // r32ui
   void clear_depth(float depth, int row_begin = 0, int row_end = -1);       // depth32f, clamped to [0, 1]
   int storage_rows() const { return rows_; }
 
-  // Texel reads for tests and readback, as floats (rgba8 normalized) or integers.
+  // Texel reads for tests and readback, as floats (rgba8 and srgb8_alpha8 normalized, the
+  // stored values as glReadPixels returns them) or integers.
   glm::vec4 read(int x, int y) const;
   uint32_t read_uint(int x, int y) const;
   float read_depth(int x, int y) const;

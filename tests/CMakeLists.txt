@@ -11,6 +11,7 @@ add_executable(crosshatch_tests
   rasterizer/test_geometry.cpp
   rasterizer/test_lines.cpp
   rasterizer/test_adjacency.cpp
+  rasterizer/test_sampler.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})

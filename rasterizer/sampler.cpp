@@ -1,0 +1,178 @@
+// Texture sampling and mipmap generation (see sampler.h).
+#include "rasterizer/sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "rasterizer/error.h"
+
+namespace xh {
+
+float srgb_to_linear(float c) {
+  c = c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f;  // NaN -> 0
+  return c <= 0.04045f ? c / 12.92f : pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+float linear_to_srgb(float c) {
+  c = c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f;
+  return c <= 0.0031308f ? c * 12.92f : 1.055f * pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+namespace {
+
+// A texel of level t as linear RGBA (sRGB decoded; R formats as (r, 0, 0, 1)).
+glm::vec4 fetch(const Texture& t, int x, int y) {
+  const size_t i = static_cast<size_t>(y) * t.pitch() + x;
+  switch (t.format()) {
+    case Format::rgba8: {
+      const uint32_t v = t.texels<uint32_t>()[i];
+      return glm::vec4(float(v & 255u), float(v >> 8 & 255u), float(v >> 16 & 255u), float(v >> 24)) / 255.0f;
+    }
+    case Format::srgb8_alpha8: {
+      const uint32_t v = t.texels<uint32_t>()[i];
+      return glm::vec4(srgb_to_linear(float(v & 255u) / 255.0f), srgb_to_linear(float(v >> 8 & 255u) / 255.0f),
+                       srgb_to_linear(float(v >> 16 & 255u) / 255.0f), float(v >> 24) / 255.0f);
+    }
+    case Format::rgba32f: return t.texels<glm::vec4>()[i];
+    case Format::r32f:
+    case Format::depth32f: return glm::vec4(t.texels<float>()[i], 0.0f, 0.0f, 1.0f);
+    case Format::r32ui: return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);  // not filterable
+  }
+  return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+}
+
+// Texel index i of a level of size n under wrap mode w (GL 4.5 §8.14.2).
+int wrap(int i, int n, Wrap w) {
+  switch (w) {
+    case Wrap::repeat: {
+      const int m = i % n;
+      return m < 0 ? m + n : m;
+    }
+    case Wrap::clamp_to_edge: return std::clamp(i, 0, n - 1);
+    case Wrap::mirrored_repeat: {
+      int m = i % (2 * n);
+      if (m < 0) m += 2 * n;
+      return m < n ? m : 2 * n - 1 - m;
+    }
+  }
+  return 0;
+}
+
+// floor(x) as an int, saturated far outside any texture (no overflow for huge or NaN x).
+int ifloor(float x) {
+  if (!(x > -1e9f)) return -1000000000;
+  if (!(x < 1e9f)) return 1000000000;
+  return static_cast<int>(std::floor(x));
+}
+
+glm::vec4 sample_level(const Texture& t, const SamplerState& s, float u, float v, Filter f) {
+  // GL leaves non-finite coordinates undefined; here they read the texel at 0.
+  if (!std::isfinite(u)) u = 0.0f;
+  if (!std::isfinite(v)) v = 0.0f;
+  const int w = t.width(), h = t.height();
+  const float x = u * float(w), y = v * float(h);
+  if (f == Filter::nearest) {
+    return fetch(t, wrap(ifloor(x), w, s.wrap_s), wrap(ifloor(y), h, s.wrap_t));
+  }
+  // Bilinear (eq. 8.10): i0 = floor(x - 1/2), alpha = frac(x - 1/2).
+  const float xs = x - 0.5f, ys = y - 0.5f;
+  const int i0 = ifloor(xs), j0 = ifloor(ys);
+  const float a = xs - std::floor(xs), b = ys - std::floor(ys);
+  const int x0 = wrap(i0, w, s.wrap_s), x1 = wrap(i0 + 1, w, s.wrap_s);
+  const int y0 = wrap(j0, h, s.wrap_t), y1 = wrap(j0 + 1, h, s.wrap_t);
+  const glm::vec4 t00 = fetch(t, x0, y0), t10 = fetch(t, x1, y0), t01 = fetch(t, x0, y1), t11 = fetch(t, x1, y1);
+  const float a0 = 1.0f - a, b0 = 1.0f - b;
+  // Written out so the order of operations is fixed (no FMA, no reassociation).
+  return (t00 * a0 + t10 * a) * b0 + (t01 * a0 + t11 * a) * b;
+}
+
+}  // namespace
+
+MipTexture::MipTexture(const Texture& base, bool mipmaps) {
+  if (base.empty()) return;
+  if (is_integer(base.format())) {
+    throw Error(std::string("texture: ") + format_name(base.format()) + " cannot be filtered or mipmapped");
+  }
+  levels_.push_back(base);
+  if (!mipmaps) return;
+  const bool srgb = base.format() == Format::srgb8_alpha8;
+  while (levels_.back().width() > 1 || levels_.back().height() > 1) {
+    const Texture& src = levels_.back();
+    const int w = std::max(1, src.width() / 2), h = std::max(1, src.height() / 2);
+    Texture dst(src.format(), w, h);
+    // Level l texels [x0, x1) x [y0, y1) with weights: 2 per side normally; 3 where an odd
+    // last row/column is folded in (weights 1, 1, 1 then normalized).
+    for (int y = 0; y < h; ++y) {
+      const int sy0 = src.height() == 1 ? 0 : 2 * y;
+      const int sy1 = src.height() == 1 ? 1 : (y == h - 1 ? src.height() : 2 * y + 2);
+      for (int x = 0; x < w; ++x) {
+        const int sx0 = src.width() == 1 ? 0 : 2 * x;
+        const int sx1 = src.width() == 1 ? 1 : (x == w - 1 ? src.width() : 2 * x + 2);
+        glm::dvec4 sum(0.0);
+        for (int j = sy0; j < sy1; ++j) {
+          for (int i = sx0; i < sx1; ++i) sum += glm::dvec4(fetch(src, i, j));
+        }
+        const glm::vec4 c = glm::vec4(sum / double((sx1 - sx0) * (sy1 - sy0)));
+        const size_t k = static_cast<size_t>(y) * dst.pitch() + x;
+        switch (dst.format()) {
+          case Format::rgba8:
+          case Format::srgb8_alpha8: {
+            const glm::vec4 e = srgb ? glm::vec4(linear_to_srgb(c.r), linear_to_srgb(c.g), linear_to_srgb(c.b), c.a) : c;
+            dst.texels<uint32_t>()[k] = float_to_unorm8(e.r) | float_to_unorm8(e.g) << 8 | float_to_unorm8(e.b) << 16 |
+                                        float_to_unorm8(e.a) << 24;
+            break;
+          }
+          case Format::rgba32f: dst.texels<glm::vec4>()[k] = c; break;
+          default: dst.texels<float>()[k] = c.r; break;
+        }
+      }
+    }
+    levels_.push_back(std::move(dst));
+  }
+}
+
+float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float dvdy) {
+  if (!s.texture || s.texture->empty()) return 0.0f;
+  const float w = float(s.texture->level(0).width()), h = float(s.texture->level(0).height());
+  const float ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
+  const float rho2 = std::max(ax * ax + ay * ay, bx * bx + by * by);
+  // log2(rho) = log2(rho^2) / 2; our log2 on both paths.
+  float lambda = log2(rho2) * 0.5f + s.state.lod_bias;
+  if (lambda != lambda) lambda = 0.0f;  // NaN derivatives: the base level
+  return std::clamp(lambda, s.state.min_lod, s.state.max_lod);
+}
+
+glm::vec4 sample_lod(const Sampler2D& s, float u, float v, float lambda) {
+  if (!s.texture || s.texture->empty()) return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  const SamplerState& st = s.state;
+  if (lambda != lambda) lambda = 0.0f;
+  lambda = std::clamp(lambda, st.min_lod, st.max_lod);
+  const int q = s.texture->levels() - 1;
+  if (lambda <= 0.0f || st.mip_filter == MipFilter::none) {
+    // Magnification, or minification without mipmaps: the base level.
+    return sample_level(s.texture->level(0), st, u, v, lambda <= 0.0f ? st.mag_filter : st.min_filter);
+  }
+  if (st.mip_filter == MipFilter::nearest) {
+    // §8.14.3: d = 0 for lambda <= 1/2, else ceil(lambda + 1/2) - 1, at most q.
+    const int d = lambda <= 0.5f ? 0 : std::min(q, static_cast<int>(std::ceil(lambda + 0.5f)) - 1);
+    return sample_level(s.texture->level(d), st, u, v, st.min_filter);
+  }
+  // Linear between floor(lambda) and the next level (both clamped to q).
+  const int d1 = std::min(q, static_cast<int>(std::floor(lambda)));
+  const int d2 = std::min(q, d1 + 1);
+  const float f = lambda - std::floor(lambda);
+  const glm::vec4 c1 = sample_level(s.texture->level(d1), st, u, v, st.min_filter);
+  if (d1 == d2 || lambda >= float(q)) return c1;
+  const glm::vec4 c2 = sample_level(s.texture->level(d2), st, u, v, st.min_filter);
+  return c1 * (1.0f - f) + c2 * f;
+}
+
+glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod) {
+  if (t.empty() || lod < 0 || lod >= t.levels()) return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  const Texture& l = t.level(lod);
+  if (x < 0 || y < 0 || x >= l.width() || y >= l.height()) return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  return fetch(l, x, y);
+}
+
+}  // namespace xh

@@ -1,0 +1,132 @@
+// Textures as a fragment stage samples them (GL 4.5 §8.14 "Texture Minification",
+// §8.15 "Texture Magnification"), GLSL's texture / textureLod / textureGrad / texelFetch /
+// textureSize.
+//
+// - A MipTexture is a Texture with its mipmap chain: level l+1 is max(1, floor(w / 2)) x
+//   max(1, floor(h / 2)) (§8.14.3), each texel the box-filtered average of the 2x2
+//   texels of level l it covers (an odd last row or column is folded into the texels
+//   beside it with weight 1/2, so every texel of level l counts and tone is kept).
+//   sRGB textures are averaged in linear space and stored encoded again.
+// - Level of detail: lambda = log2(rho) + bias, rho = max(|d(s w, t h)/dx|, |../dy|)
+//   (§8.14.1 eq. 8.7, the "maximum of the lengths" form), clamped to [min_lod, max_lod].
+//   lambda > 0 minifies (min filter), else magnifies (mag filter). The derivatives are
+//   the caller's: textureGrad takes them; in the fragment stage they are the fine 2x2-quad
+//   derivatives of the coordinate's varying (gl.dFdx / gl.dFdy), which is what GL's
+//   implicit texture() uses when the coordinate is a varying. Both shading paths pass the
+//   same derivative bits, so they sample the same bits.
+// - Filters: nearest, linear (bilinear, weights from the texel-centre offsets, §8.14.2);
+//   mipmap none / nearest (§8.14.3: level ceil(lambda + 1/2) - 1) / linear (trilinear:
+//   the two levels around lambda, blended by its fraction).
+// - Wrap: repeat, clamp_to_edge, mirrored_repeat (§8.14.2, table 8.20), per texel index.
+// - Formats: rgba8 (unorm), srgb8_alpha8 (decoded to linear on every texel fetch, before
+//   filtering, §8.24), rgba32f, r32f and depth32f (as (r, 0, 0, 1)). An empty (incomplete)
+//   texture samples as (0, 0, 0, 1), as GL's incomplete textures do (§8.17).
+// - Everything is done one lane at a time in float with our own log2, so the SIMD and
+//   scalar paths give identical results.
+#pragma once
+
+#include <vector>
+
+#include "rasterizer/glsl.h"
+#include "rasterizer/texture.h"
+
+namespace xh {
+
+enum class Filter : uint8_t { nearest, linear };
+enum class MipFilter : uint8_t { none, nearest, linear };
+enum class Wrap : uint8_t { repeat, clamp_to_edge, mirrored_repeat };
+
+struct SamplerState {
+  Filter mag_filter = Filter::linear;
+  Filter min_filter = Filter::linear;
+  MipFilter mip_filter = MipFilter::none;
+  Wrap wrap_s = Wrap::repeat, wrap_t = Wrap::repeat;
+  float lod_bias = 0.0f;
+  float min_lod = -1000.0f, max_lod = 1000.0f;  // GL's defaults
+};
+
+class MipTexture {
+ public:
+  MipTexture() = default;
+  // Level 0 is a copy of `base`; with `mipmaps` the whole chain is generated.
+  // Throws xh::Error for formats that cannot be filtered (r32ui).
+  explicit MipTexture(const Texture& base, bool mipmaps = true);
+
+  int levels() const { return static_cast<int>(levels_.size()); }
+  const Texture& level(int l) const { return levels_[static_cast<size_t>(l)]; }
+  bool empty() const { return levels_.empty() || levels_[0].empty(); }
+
+ private:
+  std::vector<Texture> levels_;
+};
+
+// GLSL `uniform sampler2D`: a texture and how to sample it.
+struct Sampler2D {
+  const MipTexture* texture = nullptr;
+  SamplerState state;
+};
+
+// sRGB <-> linear (GL 4.5 eq. 8.17 and 17.1), on [0, 1].
+float srgb_to_linear(float c);
+float linear_to_srgb(float c);
+
+// One sample, in float: the reference every lane of every path uses.
+glm::vec4 sample_lod(const Sampler2D& s, float u, float v, float lambda);
+// lambda for coordinates with derivatives (du/dx, dv/dx), (du/dy, dv/dy), bias and
+// clamps included; -inf where the derivatives are 0 (pure magnification).
+float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float dvdy);
+glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod);  // (0,0,0,1) outside
+
+// ---- GLSL built-ins, for T = float or vfloat ----
+
+template <class T>
+XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
+  if constexpr (std::is_same_v<T, float>) {
+    const glm::vec4 c = sample_lod(s, uv.x, uv.y, lod + s.state.lod_bias);
+    return tvec4<float>(c.r, c.g, c.b, c.a);
+  } else {
+    tvec4<T> r;
+    for (int i = 0; i < 16; ++i) {
+      const glm::vec4 c = sample_lod(s, uv.x[i], uv.y[i], lod[i] + s.state.lod_bias);
+      r.x.set(i, c.r);
+      r.y.set(i, c.g);
+      r.z.set(i, c.b);
+      r.w.set(i, c.a);
+    }
+    return r;
+  }
+}
+
+template <class T>
+XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
+  if constexpr (std::is_same_v<T, float>) {
+    const glm::vec4 c = sample_lod(s, uv.x, uv.y, compute_lod(s, dPdx.x, dPdx.y, dPdy.x, dPdy.y));
+    return tvec4<float>(c.r, c.g, c.b, c.a);
+  } else {
+    tvec4<T> r;
+    for (int i = 0; i < 16; ++i) {
+      const float lambda = compute_lod(s, dPdx.x[i], dPdx.y[i], dPdy.x[i], dPdy.y[i]);
+      const glm::vec4 c = sample_lod(s, uv.x[i], uv.y[i], lambda);
+      r.x.set(i, c.r);
+      r.y.set(i, c.g);
+      r.z.set(i, c.b);
+      r.w.set(i, c.a);
+    }
+    return r;
+  }
+}
+
+// texture(sampler, uv) in a fragment stage: uv a varying (or a function of varyings whose
+// derivatives the caller passes), derivatives from the 2x2 quad.
+template <class T>
+XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
+  return textureGrad(s, uv, dPdx, dPdy);
+}
+
+// textureSize(sampler, lod); (0, 0) for an incomplete texture or a missing level.
+inline glm::ivec2 textureSize(const Sampler2D& s, int lod) {
+  if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return glm::ivec2(0);
+  return glm::ivec2(s.texture->level(lod).width(), s.texture->level(lod).height());
+}
+
+}  // namespace xh

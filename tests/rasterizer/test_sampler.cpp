@@ -1,0 +1,240 @@
+// Texture sampling against analytic expectations (issue 4): bilinear weights, wrap modes at
+// the borders, sRGB round trips, the mip level chosen for a known screen-space scale (a
+// checkerboard minified 2:1 samples level 1), trilinear blending, LOD bias and clamps,
+// incomplete textures, texelFetch and textureSize.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rasterizer/error.h"
+#include "rasterizer/sampler.h"
+#include "tests/rasterizer/helpers.h"
+
+namespace xh {
+namespace {
+
+Texture r32f_row(std::initializer_list<float> v) {
+  Texture t(Format::r32f, static_cast<int>(v.size()), 1);
+  int i = 0;
+  for (float x : v) t.texels<float>()[i++] = x;
+  return t;
+}
+
+float sample_r(const Sampler2D& s, float u, float v = 0.5f, float lod = 0.0f) { return sample_lod(s, u, v, lod).r; }
+
+TEST(Sampler, BilinearWeightsBetweenKnownTexels) {
+  const MipTexture tex(r32f_row({0.0f, 1.0f, 4.0f, 10.0f}), false);
+  Sampler2D s{&tex, {}};
+  s.state.wrap_s = Wrap::clamp_to_edge;
+  // Texel centres give the texels exactly; between them the weights are the distances.
+  EXPECT_EQ(sample_r(s, 0.125f), 0.0f);
+  EXPECT_EQ(sample_r(s, 0.375f), 1.0f);
+  EXPECT_EQ(sample_r(s, 0.5f), 2.5f);             // halfway between 1 and 4
+  EXPECT_FLOAT_EQ(sample_r(s, 0.6875f), 5.5f);   // 3/4 of the way from 1 to 4... then 4 -> 10 at 1/4
+  EXPECT_FLOAT_EQ(sample_r(s, 0.25f + 0.0625f), 0.75f);
+  s.state.mag_filter = Filter::nearest;
+  EXPECT_EQ(sample_r(s, 0.49f), 1.0f);
+  EXPECT_EQ(sample_r(s, 0.51f), 4.0f);
+}
+
+TEST(Sampler, WrapModesAtTheBorders) {
+  const MipTexture tex(r32f_row({0.0f, 1.0f, 2.0f, 3.0f}), false);
+  Sampler2D s{&tex, {}};
+  s.state.mag_filter = Filter::nearest;
+  s.state.wrap_s = Wrap::repeat;
+  EXPECT_EQ(sample_r(s, -0.1f), 3.0f);
+  EXPECT_EQ(sample_r(s, 1.1f), 0.0f);
+  EXPECT_EQ(sample_r(s, 2.6f), 2.0f);
+  s.state.wrap_s = Wrap::clamp_to_edge;
+  EXPECT_EQ(sample_r(s, -0.1f), 0.0f);
+  EXPECT_EQ(sample_r(s, 1.1f), 3.0f);
+  s.state.wrap_s = Wrap::mirrored_repeat;
+  EXPECT_EQ(sample_r(s, -0.1f), 0.0f);   // texel -1 mirrors to 0
+  EXPECT_EQ(sample_r(s, -0.3f), 1.0f);   // texel -2 mirrors to 1
+  EXPECT_EQ(sample_r(s, 1.1f), 3.0f);    // texel 4 mirrors to 3
+  EXPECT_EQ(sample_r(s, 1.3f), 2.0f);
+  // Bilinear at the very edge u = 0: repeat blends the last and first texels, clamp
+  // holds the first, mirror blends the first with its own mirror image.
+  s.state.mag_filter = Filter::linear;
+  s.state.wrap_s = Wrap::repeat;
+  EXPECT_EQ(sample_r(s, 0.0f), 1.5f);
+  s.state.wrap_s = Wrap::clamp_to_edge;
+  EXPECT_EQ(sample_r(s, 0.0f), 0.0f);
+  s.state.wrap_s = Wrap::mirrored_repeat;
+  EXPECT_EQ(sample_r(s, 0.0f), 0.0f);
+}
+
+TEST(Sampler, SrgbRoundTripAndDecodeOnSample) {
+  for (int c = 0; c < 256; ++c) {
+    const float lin = srgb_to_linear(float(c) / 255.0f);
+    EXPECT_EQ(float_to_unorm8(linear_to_srgb(lin)), static_cast<uint32_t>(c)) << c;
+  }
+  EXPECT_EQ(srgb_to_linear(0.0f), 0.0f);
+  EXPECT_EQ(srgb_to_linear(1.0f), 1.0f);
+  EXPECT_NEAR(srgb_to_linear(0.5f), 0.21404f, 1e-5f);
+  // A texel stored as sRGB 188 samples as its linear value.
+  Texture t(Format::srgb8_alpha8, 1, 1);
+  t.texels<uint32_t>()[0] = 188u | 188u << 8 | 188u << 16 | 255u << 24;
+  const MipTexture tex(t, false);
+  const Sampler2D s{&tex, {}};
+  EXPECT_FLOAT_EQ(sample_lod(s, 0.5f, 0.5f, 0.0f).r, srgb_to_linear(188.0f / 255.0f));
+  EXPECT_EQ(sample_lod(s, 0.5f, 0.5f, 0.0f).a, 1.0f);
+  // Writes to an sRGB target are encoded: linear 0.5 is stored as 188 (0.7354 * 255).
+  Texture target(Format::srgb8_alpha8, 8, 8);
+  target.clear(glm::vec4(0.5f, 0.0f, 1.0f, 0.5f));
+  EXPECT_EQ(target.texels<uint32_t>()[0], 188u | 0u << 8 | 255u << 16 | 128u << 24);
+  test::CountTarget ct(8, 8);
+  Framebuffer fb;
+  fb.color[0] = &target;
+  Renderer r(1);
+  target.clear(glm::vec4(0.0f));
+  r.draw_arrays(ct.state, fb, test::ColorProgram{},
+                std::span<const test::ColorVertex>(std::vector<test::ColorVertex>{
+                    test::cv(-1, -1, 0, 1, 0.5f, 0.5f, 0.5f), test::cv(3, -1, 0, 1, 0.5f, 0.5f, 0.5f),
+                    test::cv(-1, 3, 0, 1, 0.5f, 0.5f, 0.5f)}),
+                Topology::triangles, 0, 3);
+  EXPECT_EQ(target.texels<uint32_t>()[0] & 255u, 188u);
+}
+
+// A 64x64 checkerboard of 2x2-texel squares: level 1 is a 1-texel checkerboard of the
+// same two values, level 2 is uniform grey.
+Texture checker64() {
+  Texture t(Format::r32f, 64, 64);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) t.texels<float>()[y * t.pitch() + x] = ((x / 2 + y / 2) % 2) ? 1.0f : 0.0f;
+  return t;
+}
+
+TEST(Sampler, MipChainOfAnyShape) {
+  const MipTexture c(checker64());
+  ASSERT_EQ(c.levels(), 7);
+  for (int l = 0; l < 7; ++l) EXPECT_EQ(c.level(l).width(), 64 >> l);
+  EXPECT_EQ(c.level(1).read(0, 0).r, 0.0f);
+  EXPECT_EQ(c.level(1).read(1, 0).r, 1.0f);
+  EXPECT_EQ(c.level(2).read(3, 5).r, 0.5f);
+  // Non-power-of-two: floor halving down to 1x1 (GL 4.5 §8.14.3); a constant stays constant.
+  Texture odd(Format::rgba8, 5, 3);
+  odd.clear(glm::vec4(0.2f, 0.4f, 0.6f, 1.0f));
+  const MipTexture m(odd);
+  ASSERT_EQ(m.levels(), 3);
+  EXPECT_EQ(m.level(1).width(), 2);
+  EXPECT_EQ(m.level(1).height(), 1);
+  EXPECT_EQ(m.level(2).width(), 1);
+  for (int l = 0; l < 3; ++l) EXPECT_EQ(m.level(l).texels<uint32_t>()[0], odd.texels<uint32_t>()[0]) << l;
+  EXPECT_THROW(MipTexture(Texture(Format::r32ui, 4, 4)), Error);
+}
+
+TEST(Sampler, LevelOfDetailFromDerivatives) {
+  const MipTexture c(checker64());
+  Sampler2D s{&c, {}};
+  s.state.min_filter = Filter::nearest;
+  s.state.mip_filter = MipFilter::nearest;
+  // 2:1 minification: uv moves 2 texels per pixel -> rho = 2, lambda = 1 -> level 1.
+  const float d = 2.0f / 64.0f;
+  EXPECT_EQ(compute_lod(s, d, 0.0f, 0.0f, d), 1.0f);
+  for (int x = 0; x < 32; ++x) {
+    const float u = (x + 0.5f) / 32.0f;
+    EXPECT_EQ(sample_lod(s, u, 0.3f, compute_lod(s, d, 0.0f, 0.0f, d)).r, c.level(1).read(x, 9).r) << x;
+  }
+  // 1:1 and magnification use the base level; 4:1 gives level 2.
+  EXPECT_EQ(compute_lod(s, 1.0f / 64, 0, 0, 1.0f / 64), 0.0f);
+  EXPECT_EQ(compute_lod(s, 4.0f / 64, 0, 0, 4.0f / 64), 2.0f);
+  // Bias and clamps.
+  s.state.lod_bias = 1.0f;
+  EXPECT_EQ(compute_lod(s, d, 0, 0, d), 2.0f);
+  s.state.lod_bias = 0.0f;
+  s.state.max_lod = 0.5f;
+  EXPECT_EQ(compute_lod(s, d, 0, 0, d), 0.5f);
+  s.state.max_lod = 1000.0f;
+  s.state.min_lod = 3.0f;
+  EXPECT_EQ(compute_lod(s, d, 0, 0, d), 3.0f);
+}
+
+TEST(Sampler, TrilinearBlendsTheTwoLevels) {
+  const MipTexture c(checker64());
+  Sampler2D s{&c, {}};
+  s.state.min_filter = Filter::nearest;
+  s.state.mip_filter = MipFilter::linear;
+  // lambda 1.5: halfway between level 1 (0 or 1) and level 2 (0.5).
+  for (int x = 0; x < 32; ++x) {
+    const float u = (x + 0.5f) / 32.0f;
+    const float l1 = c.level(1).read(x, 9).r, l2 = c.level(2).read(x / 2, 4).r;
+    EXPECT_FLOAT_EQ(sample_lod(s, u, 0.3f, 1.5f).r, 0.5f * l1 + 0.5f * l2) << x;
+  }
+  // Past the last level it stays there.
+  EXPECT_EQ(sample_lod(s, 0.3f, 0.3f, 40.0f).r, c.level(6).read(0, 0).r);
+}
+
+TEST(Sampler, IncompleteFetchAndSize) {
+  const Sampler2D none{};
+  EXPECT_EQ(sample_lod(none, 0.5f, 0.5f, 0.0f), glm::vec4(0, 0, 0, 1));
+  EXPECT_EQ(textureSize(none, 0), glm::ivec2(0));
+  const MipTexture c(checker64());
+  const Sampler2D s{&c, {}};
+  EXPECT_EQ(textureSize(s, 0), glm::ivec2(64, 64));
+  EXPECT_EQ(textureSize(s, 3), glm::ivec2(8, 8));
+  EXPECT_EQ(textureSize(s, 7), glm::ivec2(0));
+  EXPECT_EQ(texel_fetch(c, 2, 0, 0).r, 1.0f);
+  EXPECT_EQ(texel_fetch(c, 1, 0, 1).r, 1.0f);
+  EXPECT_EQ(texel_fetch(c, 64, 0, 0), glm::vec4(0, 0, 0, 1));
+  EXPECT_EQ(texel_fetch(c, 0, 0, 9), glm::vec4(0, 0, 0, 1));
+  // NaN or infinite coordinates sample something finite, never out of bounds.
+  EXPECT_TRUE(std::isfinite(sample_lod(s, NAN, INFINITY, 0.0f).r));
+}
+
+// End to end in the fragment stage: a 32x32-pixel quad textured with the 64x64 checker
+// (2 texels per pixel) samples level 1 through the quad derivatives of its uv varying,
+// on both shading paths with identical bytes.
+struct Textured {
+  static constexpr bool uses_derivatives = true;
+  const Sampler2D* tex = nullptr;
+  template <class T> struct Attribs {
+    tvec4<T> position;
+    tvec2<T> uv;
+  };
+  template <class T> struct Varyings { tvec2<T> uv; };
+  template <class T> void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+    out.uv = in.uv;
+    gl_Position = in.position;
+  }
+  template <class T>
+  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl, FragmentOutputs<T, 1>& out) const {
+    out.color[0] = texture(*tex, in.uv, gl.dFdx.uv, gl.dFdy.uv);
+  }
+};
+
+TEST(Sampler, FragmentStageChoosesLevelOneAtTwoToOne) {
+  const MipTexture c(checker64());
+  Sampler2D s{&c, {}};
+  s.state.min_filter = Filter::nearest;
+  s.state.mip_filter = MipFilter::nearest;
+  Textured prog;
+  prog.tex = &s;
+  using V = Textured::Attribs<float>;
+  auto vtx = [](float x, float y, float u, float v) {
+    V a;
+    a.position = tvec4<float>(x, y, 0.0f, 1.0f);
+    a.uv = tvec2<float>(u, v);
+    return a;
+  };
+  const std::vector<V> quad = {vtx(-1, -1, 0, 0), vtx(1, -1, 1, 0), vtx(1, 1, 1, 1),
+                               vtx(-1, -1, 0, 0), vtx(1, 1, 1, 1), vtx(-1, 1, 0, 1)};
+  uint64_t hashes[2];
+  for (int path = 0; path < 2; ++path) {
+    Texture out(Format::rgba32f, 32, 32);
+    Framebuffer fb;
+    fb.color[0] = &out;
+    DrawState st;
+    st.viewport = {0, 0, 32, 32};
+    Renderer r(2);
+    r.set_shading_path(path ? ShadingPath::scalar : ShadingPath::simd);
+    r.draw_arrays(st, fb, prog, std::span<const V>(quad), Topology::triangles, 0, quad.size());
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) ASSERT_EQ(out.read(x, y).r, c.level(1).read(x, y).r) << x << "," << y;
+    hashes[path] = test::hash(out);
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+}  // namespace
+}  // namespace xh
