@@ -230,6 +230,43 @@ template <template <class> class S> constexpr bool check_float_struct() {
 
 template <class P> using attribs_t = typename P::template Attribs<float>;
 
+// ---- Post stage ----
+// A post pass is a fragment stage over the whole viewport, as a GLSL full-screen quad
+// draws it: its one input is texCoord, (0, 0) at the viewport's lower-left corner and
+// (1, 1) at its upper-right, so a pixel centre has texCoord = (x + 1/2, y + 1/2) / size;
+// gl_FragCoord is as in any pass. A post program declares only
+//   template <class T> void fragment(const PostVaryings<T>& in,
+//       const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, N>& out) const;
+// (and the optional members of any program: outputs, discards, uses_derivatives).
+template <class T> struct PostVaryings {
+  tvec2<T> texCoord;
+};
+
+// The full-screen triangle that runs a post program (Renderer::post).
+template <class Post>
+struct PostPass {
+  const Post* post = nullptr;
+  static constexpr int outputs = program_outputs<Post>();
+  static constexpr bool discards = program_discards<Post>();
+  static constexpr bool writes_depth = program_writes_depth<Post>();
+  static constexpr bool uses_derivatives = program_uses_derivatives<Post>();
+  template <class T> struct Attribs {
+    tvec4<T> position;
+    tvec2<T> texCoord;
+  };
+  template <class T> using Varyings = PostVaryings<T>;
+  template <class T>
+  XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+    out.texCoord = in.texCoord;
+    gl_Position = in.position;
+  }
+  template <class T>
+  XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl,
+                          FragmentOutputs<T, outputs>& out) const {
+    post->fragment(in, gl, out);
+  }
+};
+
 template <class P> constexpr bool program_has_geometry() {
   return requires { P::geometry_in; };
 }

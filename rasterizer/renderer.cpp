@@ -103,6 +103,16 @@ void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffe
     attach(fb.depth, -1);
   }
   if (width == 0) throw Error(where() + ": the framebuffer has no attachment");
+  for (size_t u = 0; u < s.textures.size(); ++u) {
+    const Texture* t = s.textures[u];
+    if (!t) continue;
+    for (int i = -1; i < kMaxDrawBuffers; ++i) {
+      if (t == (i < 0 ? fb.depth : fb.color[i])) {
+        throw Error(where() + ": texture unit " + std::to_string(u) + " is also " + name(i) +
+                    ": a pass cannot read the texture it writes (feedback loop)");
+      }
+    }
+  }
   (void)outputs;  // attachments beyond the program's outputs are left untouched, as in GL
   if (s.viewport.width <= 0 || s.viewport.height <= 0 || s.viewport.width > kMaxTextureSize ||
       s.viewport.height > kMaxTextureSize) {

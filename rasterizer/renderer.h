@@ -77,6 +77,27 @@ class Renderer {
     draw<P>("draw_arrays", state, fb, program, vertices, mode, nullptr, first, count);
   }
 
+  // A post pass (program.h): the program's fragment stage over the whole viewport, through
+  // the same tiles and threads, drawn as one triangle covering it (no seam).
+  // state.textures should name the textures it samples, for the feedback-loop check.
+  template <class Post>
+  void post(const DrawState& state, Framebuffer& fb, const Post& program) {
+    using A = typename PostPass<Post>::template Attribs<float>;
+    // (-1,-1), (3,-1), (-1,3) in clip space; texCoord is 0 and 1 at the viewport's edges.
+    A v[3];
+    v[0].position = tvec4<float>(-1.0f, -1.0f, 0.0f, 1.0f);
+    v[0].texCoord = tvec2<float>(0.0f, 0.0f);
+    v[1].position = tvec4<float>(3.0f, -1.0f, 0.0f, 1.0f);
+    v[1].texCoord = tvec2<float>(2.0f, 0.0f);
+    v[2].position = tvec4<float>(-1.0f, 3.0f, 0.0f, 1.0f);
+    v[2].texCoord = tvec2<float>(0.0f, 2.0f);
+    PostPass<Post> pass;
+    pass.post = &program;
+    DrawState s = state;
+    s.cull = CullFace::none;
+    draw<PostPass<Post>>("post", s, fb, pass, std::span<const A>(v, 3), Topology::triangles, nullptr, 0, 3);
+  }
+
   // glDrawElements(mode, indices.count, indices.type, indices.data)
   template <class P>
   void draw_elements(const DrawState& state, Framebuffer& fb, const P& program,

@@ -37,7 +37,7 @@ glm::vec4 fetch(const Texture& t, int x, int y) {
     case Format::rgba32f: return t.texels<glm::vec4>()[i];
     case Format::r32f:
     case Format::depth32f: return glm::vec4(t.texels<float>()[i], 0.0f, 0.0f, 1.0f);
-    case Format::r32ui: return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);  // not filterable
+    case Format::r32ui: return glm::vec4(float(t.texels<uint32_t>()[i]), 0.0f, 0.0f, 1.0f);  // texelFetch only
   }
   return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
 }
@@ -130,6 +130,12 @@ MipTexture::MipTexture(const Texture& base, bool mipmaps) {
     }
     levels_.push_back(std::move(dst));
   }
+}
+
+MipTexture MipTexture::view(const Texture& target) {
+  MipTexture m;
+  m.external_ = &target;
+  return m;
 }
 
 float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float dvdy) {

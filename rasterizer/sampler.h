@@ -25,6 +25,7 @@
 //   scalar paths give identical results.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "rasterizer/glsl.h"
@@ -51,13 +52,20 @@ class MipTexture {
   // Level 0 is a copy of `base`; with `mipmaps` the whole chain is generated.
   // Throws xh::Error for formats that cannot be filtered (r32ui).
   explicit MipTexture(const Texture& base, bool mipmaps = true);
+  // A single-level view of a texture owned elsewhere (a render target a later pass
+  // reads): no copy; the target must outlive the view. Integer targets are viewed too,
+  // for texelFetch.
+  static MipTexture view(const Texture& target);
 
-  int levels() const { return static_cast<int>(levels_.size()); }
-  const Texture& level(int l) const { return levels_[static_cast<size_t>(l)]; }
-  bool empty() const { return levels_.empty() || levels_[0].empty(); }
+  int levels() const { return external_ ? 1 : static_cast<int>(levels_.size()); }
+  const Texture& level(int l) const { return external_ ? *external_ : levels_[static_cast<size_t>(l)]; }
+  bool empty() const { return levels() == 0 || level(0).empty(); }
+  // The texture a pass reads through this object (for the feedback-loop check).
+  const Texture* base() const { return empty() ? nullptr : &level(0); }
 
  private:
   std::vector<Texture> levels_;
+  const Texture* external_ = nullptr;
 };
 
 // GLSL `uniform sampler2D`: a texture and how to sample it.
@@ -121,6 +129,32 @@ XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tve
 template <class T>
 XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
   return textureGrad(s, uv, dPdx, dPdy);
+}
+
+// texelFetch(sampler, ivec2(x, y), lod): one texel, no filtering, no wrapping; (0,0,0,1)
+// outside the level (GL leaves it undefined). Integer (r32ui) texels read as their value.
+template <class T>
+XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t<T>& y, int lod) {
+  if constexpr (std::is_same_v<T, float>) {
+    const glm::vec4 c = s.texture ? texel_fetch(*s.texture, x, y, lod) : glm::vec4(0, 0, 0, 1);
+    return tvec4<float>(c.r, c.g, c.b, c.a);
+  } else {
+    tvec4<T> r;
+    for (int i = 0; i < 16; ++i) {
+      const glm::vec4 c = s.texture ? texel_fetch(*s.texture, x[i], y[i], lod) : glm::vec4(0, 0, 0, 1);
+      r.x.set(i, c.r);
+      r.y.set(i, c.g);
+      r.z.set(i, c.b);
+      r.w.set(i, c.a);
+    }
+    return r;
+  }
+}
+
+// ivec2(gl_FragCoord.xy): the pixel a fragment is in.
+template <class T> XH_INLINE int_t<T> pixel_index(T coord) {
+  if constexpr (std::is_same_v<T, float>) return static_cast<int>(std::floor(coord));
+  else return to_int(floor(coord));
 }
 
 // textureSize(sampler, lod); (0, 0) for an incomplete texture or a missing level.

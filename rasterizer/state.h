@@ -8,6 +8,8 @@
 
 namespace xh {
 
+class Texture;
+
 inline constexpr int kMaxDrawBuffers = 8;  // GL_MAX_DRAW_BUFFERS (GL 4.5 minimum)
 inline constexpr float kMaxLineWidth = 255.0f;  // ALIASED_LINE_WIDTH_RANGE upper end
 inline constexpr float kMaxPointSize = 255.0f;  // POINT_SIZE_RANGE upper end
@@ -117,6 +119,11 @@ struct DrawState {
   std::array<BlendState, kMaxDrawBuffers> blend{};
   std::array<ColorMask, kMaxDrawBuffers> color_mask{};
   float blend_color[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // glBlendColor
+
+  // The textures the pass samples (its bound texture units). A texture both bound here
+  // and attached to the framebuffer is a feedback loop, which GL leaves undefined
+  // (GL 4.5 §9.3.1): such a draw is refused.
+  std::array<const Texture*, 16> textures{};
 
   PrimitiveRestart restart = PrimitiveRestart::off;
   uint32_t restart_index = 0xFFFFFFFFu;

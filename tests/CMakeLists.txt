@@ -12,6 +12,7 @@ add_executable(crosshatch_tests
   rasterizer/test_lines.cpp
   rasterizer/test_adjacency.cpp
   rasterizer/test_sampler.cpp
+  rasterizer/test_post.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
