@@ -5,3 +5,6 @@ target_link_libraries(bench_pipeline PRIVATE crosshatch_io crosshatch_npr benchm
 add_executable(bench_geometry bench_geometry.cpp)
 target_include_directories(bench_geometry PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_geometry PRIVATE crosshatch_io crosshatch_npr benchmark::benchmark crosshatch_flags)
+add_executable(bench_post bench_post.cpp)
+target_include_directories(bench_post PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_post PRIVATE crosshatch_rasterizer benchmark::benchmark crosshatch_flags)

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "rasterizer/glsl.h"
@@ -139,15 +140,51 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
     const glm::vec4 c = s.texture ? texel_fetch(*s.texture, x, y, lod) : glm::vec4(0, 0, 0, 1);
     return tvec4<float>(c.r, c.g, c.b, c.a);
   } else {
+    // 16 lanes: one index computation, 16 loads, the unpacking in vector code; the same
+    // float operations per lane as texel_fetch, so both paths agree bit for bit.
+    const tvec4<T> outside(T(0.0f), T(0.0f), T(0.0f), T(1.0f));
+    if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return outside;
+    const Texture& t = s.texture->level(lod);
+    const vmask in = !(x < vint(0)) && x < vint(t.width()) && !(y < vint(0)) && y < vint(t.height());
+    const vint idx = select(in, y * vint(t.pitch()) + x, vint(0));
+    // Gather through plain arrays: per-lane writes into a vector register held in memory
+    // would each stall on store forwarding.
+    alignas(64) int32_t ids[16];
+    std::memcpy(ids, &idx, sizeof(ids));
     tvec4<T> r;
-    for (int i = 0; i < 16; ++i) {
-      const glm::vec4 c = s.texture ? texel_fetch(*s.texture, x[i], y[i], lod) : glm::vec4(0, 0, 0, 1);
-      r.x.set(i, c.r);
-      r.y.set(i, c.g);
-      r.z.set(i, c.b);
-      r.w.set(i, c.a);
+    switch (t.format()) {
+      case Format::rgba8: {
+        alignas(64) uint32_t g[16];
+        const uint32_t* p = t.texels<uint32_t>();
+        for (int i = 0; i < 16; ++i) g[i] = p[ids[i]];
+        vint v;
+        std::memcpy(&v, g, sizeof(g));
+        const vint m(255);
+        r = tvec4<T>(to_float(v & m) / 255.0f, to_float((v >> 8) & m) / 255.0f, to_float((v >> 16) & m) / 255.0f,
+                     to_float((v >> 24) & m) / 255.0f);
+        break;
+      }
+      case Format::r32f:
+      case Format::depth32f: {
+        alignas(64) float g[16];
+        const float* p = t.texels<float>();
+        for (int i = 0; i < 16; ++i) g[i] = p[ids[i]];
+        std::memcpy(&r.x, g, sizeof(g));
+        r.y = r.z = T(0.0f);
+        r.w = T(1.0f);
+        break;
+      }
+      default:
+        for (int i = 0; i < 16; ++i) {
+          const glm::vec4 c = texel_fetch(*s.texture, x[i], y[i], lod);
+          r.x.set(i, c.r);
+          r.y.set(i, c.g);
+          r.z.set(i, c.b);
+          r.w.set(i, c.a);
+        }
+        return r;
     }
-    return r;
+    return select(in, r, outside);
   }
 }
 

@@ -1,0 +1,75 @@
+// Post-stage throughput (issue 4): a full-screen pass reading a 3x3 neighbourhood of an
+// RGBA8 target with texelFetch (a box blur, the access pattern of Sobel), at 1920x1080 and
+// 3840x2160, 1 and 2 threads, against the memory-bandwidth floor measured in the same run:
+// a plain copy of the same bytes (read the input, write the output). The counter x_copy is
+// post time / copy time. Run: build/benchmarks/bench_post
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+
+#include "rasterizer/renderer.h"
+#include "rasterizer/sampler.h"
+
+namespace {
+
+struct Box3x3 {
+  xh::Sampler2D tex;
+  template <class T>
+  XH_INLINE void fragment(const xh::PostVaryings<T>&, const xh::FragmentInputs<T, xh::PostVaryings<T>>& gl,
+                xh::FragmentOutputs<T, 1>& out) const {
+    const xh::int_t<T> x = xh::pixel_index(gl.gl_FragCoord.x), y = xh::pixel_index(gl.gl_FragCoord.y);
+    xh::tvec4<T> sum(T(0.0f));
+    for (int j = -1; j <= 1; ++j)
+      for (int i = -1; i <= 1; ++i) sum = sum + xh::texelFetch<T>(tex, x + i, y + j, 0);
+    out.color[0] = sum * T(1.0f / 9.0f);
+  }
+};
+
+double copy_seconds(const xh::Texture& src, xh::Texture& dst) {
+  const size_t bytes = static_cast<size_t>(src.pitch()) * src.storage_rows() * 4;
+  double best = 1e9;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::ClobberMemory();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+void BM_Post3x3(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  const int threads = static_cast<int>(st.range(2));
+  xh::Texture src(xh::Format::rgba8, w, h), dst(xh::Format::rgba8, w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) src.texels<uint32_t>()[y * src.pitch() + x] = uint32_t(x * 2654435761u ^ y * 40503u);
+  const xh::MipTexture view = xh::MipTexture::view(src);
+  Box3x3 prog;
+  prog.tex = xh::Sampler2D{&view, {}};
+  xh::Framebuffer fb;
+  fb.color[0] = &dst;
+  xh::DrawState ps;
+  ps.viewport = {0, 0, w, h};
+  ps.textures[0] = &src;
+  xh::Renderer r(threads);
+  r.post(ps, fb, prog);
+  const double copy = copy_seconds(src, dst);
+  double total = 0.0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r.post(ps, fb, prog);
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  st.counters["copy_ms"] = copy * 1e3;
+  st.counters["x_copy"] = total / double(st.iterations()) / copy;
+  st.counters["Mpixels/s"] = double(w) * h * double(st.iterations()) / total * 1e-6;
+}
+
+}  // namespace
+
+BENCHMARK(BM_Post3x3)
+    ->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({3840, 2160, 1})->Args({3840, 2160, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();
