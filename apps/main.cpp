@@ -43,24 +43,6 @@ void parse_size(const std::string& s, int& w, int& h) {
   }
 }
 
-// Smooth normals where a file has none: area-weighted face normals summed over the
-// triangles that share a position (so UV seams do not crease).
-void generate_normals(xh::Mesh& m) {
-  const std::vector<uint32_t> weld = xh::weld_positions(m.positions);
-  std::vector<glm::vec3> acc(m.positions.size(), glm::vec3(0.0f));
-  for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-    const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]], c = m.positions[m.indices[t + 2]];
-    const glm::vec3 n = glm::cross(b - a, c - a);  // length = twice the area
-    for (int k = 0; k < 3; ++k) acc[weld[m.indices[t + k]]] += n;
-  }
-  m.normals.resize(m.positions.size());
-  for (size_t v = 0; v < m.positions.size(); ++v) {
-    const glm::vec3 n = acc[weld[v]];
-    const float l = glm::length(n);
-    m.normals[v] = l > 0.0f && std::isfinite(l) ? n / l : glm::vec3(0.0f, 1.0f, 0.0f);
-  }
-}
-
 // The scene as one mesh in world space.
 xh::Mesh load_scene(const std::string& scene) {
   if (scene == "teapot") return xh::make_teapot();
@@ -84,17 +66,9 @@ xh::Mesh load_scene(const std::string& scene) {
   }
   const xh::GltfScene g = xh::load_gltf(scene);
   for (const std::string& w : g.warnings) std::fprintf(stderr, "crosshatch: warning: %s: %s\n", scene.c_str(), w.c_str());
-  xh::Mesh m;
-  bool normals = true;
-  for (const xh::ScenePrimitive& p : g.primitives) normals = normals && p.has_normals;
-  for (const xh::ScenePrimitive& p : g.primitives) {
-    const uint32_t base = static_cast<uint32_t>(m.positions.size());
-    m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
-    if (normals) m.normals.insert(m.normals.end(), p.mesh.normals.begin(), p.mesh.normals.end());
-    for (uint32_t i : p.mesh.indices) m.indices.push_back(base + i);
-  }
+  xh::Mesh m = g.merged();
   if (m.indices.empty()) throw xh::Error(scene + ": the scene has no triangles to draw");
-  if (!normals) generate_normals(m);
+  if (m.normals.empty()) xh::generate_smooth_normals(m);
   return m;
 }
 
@@ -147,7 +121,7 @@ int render(const RenderOptions& o) {
   xh::Diffuse program;
   program.set_transforms(tf);
 
-  std::vector<xh::Diffuse::Attribs<float>> verts(mesh.positions.size());
+  std::vector<xh::SurfaceAttribs<float>> verts(mesh.positions.size());
   for (size_t i = 0; i < verts.size(); ++i) {
     verts[i].position = xh::tvec3<float>(mesh.positions[i]);
     verts[i].normal = xh::tvec3<float>(mesh.normals[i]);
@@ -165,7 +139,7 @@ int render(const RenderOptions& o) {
     state.offset_units = off.y;
   }
   const xh::IndexBuffer ib{xh::IndexType::u32, mesh.indices.data(), mesh.indices.size()};
-  renderer.draw_elements(state, fb, program, std::span<const xh::Diffuse::Attribs<float>>(verts),
+  renderer.draw_elements(state, fb, program, std::span<const xh::SurfaceAttribs<float>>(verts),
                          xh::Topology::triangles, ib);
   uint64_t fragments = renderer.last_draw().fragments, lines = 0;
   if (o.outlines) {
@@ -173,11 +147,6 @@ int render(const RenderOptions& o) {
     xh::build_adjacency(mesh.indices, mesh.positions, adj);
     xh::Outline outline;
     outline.set_transforms(tf);
-    std::vector<xh::Outline::Attribs<float>> ov(verts.size());
-    for (size_t i = 0; i < ov.size(); ++i) {
-      ov[i].position = verts[i].position;
-      ov[i].normal = verts[i].normal;
-    }
     xh::DrawState ls;
     ls.viewport = state.viewport;
     ls.depth_test = true;
@@ -185,7 +154,7 @@ int render(const RenderOptions& o) {
     ls.depth_write = false;
     ls.line_width = o.line_width;
     const xh::IndexBuffer aib{xh::IndexType::u32, adj.data(), adj.size()};
-    renderer.draw_elements(ls, fb, outline, std::span<const xh::Outline::Attribs<float>>(ov),
+    renderer.draw_elements(ls, fb, outline, std::span<const xh::SurfaceAttribs<float>>(verts),
                            xh::Topology::triangles_adjacency, aib);
     fragments += renderer.last_draw().fragments;
     lines = renderer.last_draw().primitives_out;

@@ -20,11 +20,6 @@ void BM_Silhouettes(benchmark::State& st, int nu, int nv) {
   xh::Outline outline;
   const glm::mat4 model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
   outline.set_transforms(xh::make_transforms(xh::Camera{}, model, 1920.0f / 1080.0f));
-  std::vector<xh::Outline::Attribs<float>> verts(scene.verts.size());
-  for (size_t i = 0; i < verts.size(); ++i) {
-    verts[i].position = scene.verts[i].position;
-    verts[i].normal = scene.verts[i].normal;
-  }
   xh::Renderer renderer(threads);
   scene.frame(renderer);  // the filled surface the lines are tested against
   xh::DrawState lines = scene.state;
@@ -34,7 +29,7 @@ void BM_Silhouettes(benchmark::State& st, int nu, int nv) {
   lines.line_width = 2.0f;
   const xh::IndexBuffer ib{xh::IndexType::u32, adj.data(), adj.size()};
   auto draw = [&] {
-    renderer.draw_elements(lines, scene.fb, outline, std::span<const xh::Outline::Attribs<float>>(verts),
+    renderer.draw_elements(lines, scene.fb, outline, std::span<const xh::SurfaceAttribs<float>>(scene.verts),
                            xh::Topology::triangles_adjacency, ib);
   };
   draw();

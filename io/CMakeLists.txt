@@ -3,6 +3,7 @@
 find_package(TinyGLTF REQUIRED)
 add_library(crosshatch_io
   gltf.cpp
+  mesh.cpp
   ppm.cpp
   teapot.cpp
   teapot_data.cpp

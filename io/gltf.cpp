@@ -24,6 +24,19 @@ size_t GltfScene::triangle_count() const {
   return n;
 }
 
+Mesh GltfScene::merged() const {
+  Mesh m;
+  bool normals = true;
+  for (const ScenePrimitive& p : primitives) normals = normals && p.has_normals;
+  for (const ScenePrimitive& p : primitives) {
+    const uint32_t base = static_cast<uint32_t>(m.positions.size());
+    m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
+    if (normals) m.normals.insert(m.normals.end(), p.mesh.normals.begin(), p.mesh.normals.end());
+    for (uint32_t i : p.mesh.indices) m.indices.push_back(base + i);
+  }
+  return m;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -376,6 +389,13 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
   scene.primitives.push_back(std::move(sp));
 }
 
+// tinygltf's multi-line messages as one line (errors are one line, "FILE: what").
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char& c : s) if (c == '\n') c = ';';
+  return s;
+}
+
 // Extensions we implement (or that change nothing we draw).
 const std::set<std::string>& supported_extensions() {
   static const std::set<std::string> s = {"KHR_mesh_quantization", "KHR_materials_emissive_strength",
@@ -443,19 +463,11 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits) {
                                                    static_cast<unsigned>(size), base);
   if (!guard.error.empty()) throw Error(path + ": " + guard.error);
   if (!ok) {
-    std::string e = err.empty() ? std::string("not a valid glTF file") : err;
-    while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-    for (char& c : e) if (c == '\n') c = ';';
-    throw Error(path + ": " + e);
+    throw Error(path + ": " + one_line(err.empty() ? std::string("not a valid glTF file") : err));
   }
   Ctx cx{path, &model, &limits};
   GltfScene scene;
-  if (!warn.empty()) {
-    std::string w = warn;
-    while (!w.empty() && (w.back() == '\n' || w.back() == ' ')) w.pop_back();
-    for (char& c : w) if (c == '\n') c = ';';
-    scene.warnings.push_back(w);
-  }
+  if (!warn.empty()) scene.warnings.push_back(one_line(warn));
   // glTF 2.x only (glTF 2.0 §5.2: the major version must be 2).
   const std::string& ver = model.asset.version;
   if (ver.size() < 3 || ver.compare(0, 2, "2.") != 0 ||

@@ -45,6 +45,9 @@ struct GltfScene {
   std::vector<std::string> warnings;
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
   size_t triangle_count() const;
+  // Every primitive in one mesh (indices rebased); normals only if every primitive has
+  // them, else none.
+  Mesh merged() const;
 };
 
 // Loads the default scene (or scene 0, or every root node when the file has no scenes).

@@ -19,4 +19,8 @@ struct Mesh {
   size_t triangle_count() const { return indices.size() / 3; }
 };
 
+// Smooth normals for a mesh that has none: area-weighted face normals summed over the
+// triangles that share a position (so UV seams do not crease).
+void generate_smooth_normals(Mesh& m);
+
 }  // namespace xh

@@ -13,6 +13,7 @@
 //                 colorOut = vec4(diffuse.rgb * (ambient + (1 - ambient) * i), 1); }
 #pragma once
 
+#include "npr/attribs.h"
 #include "npr/camera.h"
 #include "rasterizer/program.h"
 
@@ -33,10 +34,7 @@ struct Diffuse {
     m_normal = t.m_normal;
   }
 
-  template <class T> struct Attribs {
-    tvec3<T> position;
-    tvec3<T> normal;
-  };
+  template <class T> using Attribs = SurfaceAttribs<T>;
   template <class T> struct Varyings {
     tvec3<T> n;
     tvec3<T> e;

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "npr/attribs.h"
 #include "npr/camera.h"
 #include "rasterizer/program.h"
 
@@ -45,10 +46,7 @@ struct Outline {
     VM = t.VM;
   }
 
-  template <class T> struct Attribs {
-    tvec3<T> position;
-    tvec3<T> normal;
-  };
+  template <class T> using Attribs = SurfaceAttribs<T>;
   template <class T> struct Varyings {
     tvec3<T> pe;  // eye-space position: the eye is at the origin
   };
@@ -81,7 +79,7 @@ struct Outline {
     const glm::vec3 c = -(ps[0] + ps[2] + ps[4]) / 3.0f;
     const glm::vec3 N024 = glm::cross(ps[2] - ps[0], ps[4] - ps[0]);
     const bool front = glm::dot(N024, c) > 0.0f;
-    const float cos_crease = std::cos(glm::radians(crease_angle));
+    const float cos_crease = creases ? std::cos(glm::radians(crease_angle)) : 1.0f;
     for (int e = 0; e < 6; e += 2) {
       const int a = e, b = (e + 2) % 6, adj = e + 1, own = (e + 4) % 6;
       // The adjacency builder's border rule: the adjacent vertex is our own third corner.

@@ -21,25 +21,12 @@ float linear_to_srgb(float c) {
 
 namespace {
 
-// A texel of level t as linear RGBA (sRGB decoded; R formats as (r, 0, 0, 1)).
+// A texel of level t as linear RGBA: Texture::read's value (R formats as (r, 0, 0, 1),
+// r32ui as its value), with sRGB decoded.
 glm::vec4 fetch(const Texture& t, int x, int y) {
-  const size_t i = static_cast<size_t>(y) * t.pitch() + x;
-  switch (t.format()) {
-    case Format::rgba8: {
-      const uint32_t v = t.texels<uint32_t>()[i];
-      return glm::vec4(float(v & 255u), float(v >> 8 & 255u), float(v >> 16 & 255u), float(v >> 24)) / 255.0f;
-    }
-    case Format::srgb8_alpha8: {
-      const uint32_t v = t.texels<uint32_t>()[i];
-      return glm::vec4(srgb_to_linear(float(v & 255u) / 255.0f), srgb_to_linear(float(v >> 8 & 255u) / 255.0f),
-                       srgb_to_linear(float(v >> 16 & 255u) / 255.0f), float(v >> 24) / 255.0f);
-    }
-    case Format::rgba32f: return t.texels<glm::vec4>()[i];
-    case Format::r32f:
-    case Format::depth32f: return glm::vec4(t.texels<float>()[i], 0.0f, 0.0f, 1.0f);
-    case Format::r32ui: return glm::vec4(float(t.texels<uint32_t>()[i]), 0.0f, 0.0f, 1.0f);  // texelFetch only
-  }
-  return glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  const glm::vec4 c = t.read(x, y);
+  if (t.format() != Format::srgb8_alpha8) return c;
+  return glm::vec4(srgb_to_linear(c.r), srgb_to_linear(c.g), srgb_to_linear(c.b), c.a);
 }
 
 // Texel index i of a level of size n under wrap mode w (GL 4.5 §8.14.2).

@@ -88,15 +88,17 @@ glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod);  // (0,0,0,1)
 
 // ---- GLSL built-ins, for T = float or vfloat ----
 
-template <class T>
-XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
+// A vec4 built from one glm::vec4 per lane (lane() from simd.h reads lane i): how every
+// built-in below runs the float reference sample on each lane.
+template <class T, class F>
+XH_INLINE tvec4<T> per_lane(F f) {
   if constexpr (std::is_same_v<T, float>) {
-    const glm::vec4 c = sample_lod(s, uv.x, uv.y, lod + s.state.lod_bias);
+    const glm::vec4 c = f(0);
     return tvec4<float>(c.r, c.g, c.b, c.a);
   } else {
     tvec4<T> r;
     for (int i = 0; i < 16; ++i) {
-      const glm::vec4 c = sample_lod(s, uv.x[i], uv.y[i], lod[i] + s.state.lod_bias);
+      const glm::vec4 c = f(i);
       r.x.set(i, c.r);
       r.y.set(i, c.g);
       r.z.set(i, c.b);
@@ -107,22 +109,16 @@ XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
 }
 
 template <class T>
+XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
+  return per_lane<T>([&](int i) { return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lane(lod, i) + s.state.lod_bias); });
+}
+
+template <class T>
 XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
-  if constexpr (std::is_same_v<T, float>) {
-    const glm::vec4 c = sample_lod(s, uv.x, uv.y, compute_lod(s, dPdx.x, dPdx.y, dPdy.x, dPdy.y));
-    return tvec4<float>(c.r, c.g, c.b, c.a);
-  } else {
-    tvec4<T> r;
-    for (int i = 0; i < 16; ++i) {
-      const float lambda = compute_lod(s, dPdx.x[i], dPdx.y[i], dPdy.x[i], dPdy.y[i]);
-      const glm::vec4 c = sample_lod(s, uv.x[i], uv.y[i], lambda);
-      r.x.set(i, c.r);
-      r.y.set(i, c.g);
-      r.z.set(i, c.b);
-      r.w.set(i, c.a);
-    }
-    return r;
-  }
+  return per_lane<T>([&](int i) {
+    const float lambda = compute_lod(s, lane(dPdx.x, i), lane(dPdx.y, i), lane(dPdy.x, i), lane(dPdy.y, i));
+    return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lambda);
+  });
 }
 
 // texture(sampler, uv) in a fragment stage: uv a varying (or a function of varyings whose
@@ -136,9 +132,11 @@ XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T
 // outside the level (GL leaves it undefined). Integer (r32ui) texels read as their value.
 template <class T>
 XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t<T>& y, int lod) {
+  auto one = [&](int i) {
+    return s.texture ? texel_fetch(*s.texture, lane(x, i), lane(y, i), lod) : glm::vec4(0, 0, 0, 1);
+  };
   if constexpr (std::is_same_v<T, float>) {
-    const glm::vec4 c = s.texture ? texel_fetch(*s.texture, x, y, lod) : glm::vec4(0, 0, 0, 1);
-    return tvec4<float>(c.r, c.g, c.b, c.a);
+    return per_lane<T>(one);
   } else {
     // 16 lanes: one index computation, 16 loads, the unpacking in vector code; the same
     // float operations per lane as texel_fetch, so both paths agree bit for bit.
@@ -174,15 +172,7 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
         r.w = T(1.0f);
         break;
       }
-      default:
-        for (int i = 0; i < 16; ++i) {
-          const glm::vec4 c = texel_fetch(*s.texture, x[i], y[i], lod);
-          r.x.set(i, c.r);
-          r.y.set(i, c.g);
-          r.z.set(i, c.b);
-          r.w.set(i, c.a);
-        }
-        return r;
+      default: return per_lane<T>(one);
     }
     return select(in, r, outside);
   }

@@ -462,7 +462,10 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   t.v[1] = t.v[2] = r1;  // the last vertex provokes
   t.prim_id = prim_id;
   t.front = true;
-  for (int k = 0; k < 3; ++k) t.A[k] = t.B[k] = 0, t.C[k] = 0;
+  for (int k = 0; k < 3; ++k) {
+    t.A[k] = t.B[k] = 0;  // edge functions are unused for lines
+    t.C[k] = 0;
+  }
 
   // Tiles farther from the line than its half width (plus a pixel) are skipped.
   const int64_t reach = (int64_t(t.lwidth) / 2 + 2) * kSubpixels * std::max(std::abs(t.ldx), std::abs(t.ldy));

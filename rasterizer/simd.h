@@ -221,6 +221,8 @@ template <class T> using int_t = typename number_traits<T>::integer;
 // Lane access that works for both number types (lane 0 of a float is the float).
 XH_INLINE float lane(float a, int) { return a; }
 XH_INLINE float lane(vfloat a, int i) { return a[i]; }
+XH_INLINE int32_t lane(int32_t a, int) { return a; }
+XH_INLINE int32_t lane(vint a, int i) { return a[i]; }
 XH_INLINE void set_lane(float& a, int, float s) { a = s; }
 XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
 

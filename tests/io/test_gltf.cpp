@@ -22,21 +22,10 @@ const fs::path kShared = CROSSHATCH_SHARED_DIR;
 #define REQUIRE_SHARED()                                                                  \
   if (!fs::exists(kShared / "models")) GTEST_SKIP() << "needs ../shared/models (not in a user's clone): " << kShared
 
-// All primitives of a scene as one mesh (positions and indices), for counts and welding.
-Mesh merged(const GltfScene& s) {
-  Mesh m;
-  for (const ScenePrimitive& p : s.primitives) {
-    const uint32_t base = static_cast<uint32_t>(m.positions.size());
-    m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
-    for (uint32_t i : p.mesh.indices) m.indices.push_back(base + i);
-  }
-  return m;
-}
-
 TEST(Gltf, TeapotGlbAdjacency) {
   REQUIRE_SHARED();
   const GltfScene s = load_gltf((kShared / "models/Teapot/teapot.glb").string());
-  const Mesh m = merged(s);
+  const Mesh m = s.merged();
   EXPECT_EQ(m.triangle_count(), 6320u);  // MANIFEST.md
   std::vector<uint32_t> adj;
   const AdjacencyReport r = build_adjacency(m.indices, m.positions, adj);
@@ -60,7 +49,7 @@ TEST(Gltf, TeapotGlbAdjacency) {
 TEST(Gltf, SuzanneAdjacency) {
   REQUIRE_SHARED();
   const GltfScene s = load_gltf((kShared / "models/Suzanne/glTF/Suzanne.gltf").string());
-  const Mesh m = merged(s);
+  const Mesh m = s.merged();
   EXPECT_GT(m.triangle_count(), 900u);
   std::vector<uint32_t> adj;
   const AdjacencyReport r = build_adjacency(m.indices, m.positions, adj);
@@ -73,9 +62,9 @@ TEST(Gltf, SuzanneAdjacency) {
 
 TEST(Gltf, BoxContainersGiveIdenticalMeshes) {
   REQUIRE_SHARED();
-  const Mesh a = merged(load_gltf((kShared / "models/Box/glTF/Box.gltf").string()));
-  const Mesh b = merged(load_gltf((kShared / "models/Box/glTF-Binary/Box.glb").string()));
-  const Mesh c = merged(load_gltf((kShared / "models/Box/glTF-Embedded/Box.gltf").string()));
+  const Mesh a = load_gltf((kShared / "models/Box/glTF/Box.gltf").string()).merged();
+  const Mesh b = load_gltf((kShared / "models/Box/glTF-Binary/Box.glb").string()).merged();
+  const Mesh c = load_gltf((kShared / "models/Box/glTF-Embedded/Box.gltf").string()).merged();
   EXPECT_EQ(a.triangle_count(), 12u);
   EXPECT_EQ(a.positions, b.positions);
   EXPECT_EQ(a.positions, c.positions);

@@ -1,0 +1,15 @@
+// The vertex attributes every surface filter reads (the seed's `in vec4 position;
+// in vec3 normal;`), one type for all of them, so one vertex buffer feeds every pass of a
+// frame (the shaded surface, its outlines, a G-buffer) without copies.
+#pragma once
+
+#include "rasterizer/glsl.h"
+
+namespace xh {
+
+template <class T> struct SurfaceAttribs {
+  tvec3<T> position;
+  tvec3<T> normal;
+};
+
+}  // namespace xh
