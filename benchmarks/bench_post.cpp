@@ -16,7 +16,7 @@ namespace {
 struct Box3x3 {
   xh::Sampler2D tex;
   template <class T>
-  void fragment(const xh::PostVaryings<T>&, const xh::FragmentInputs<T, xh::PostVaryings<T>>& gl,
+  XH_INLINE void fragment(const xh::PostVaryings<T>&, const xh::FragmentInputs<T, xh::PostVaryings<T>>& gl,
                 xh::FragmentOutputs<T, 1>& out) const {
     const xh::int_t<T> x = xh::pixel_index(gl.gl_FragCoord.x), y = xh::pixel_index(gl.gl_FragCoord.y);
     xh::tvec4<T> sum(T(0.0f));

@@ -42,7 +42,7 @@ struct Diffuse {
 
   // ---- vertex stage ----
   template <class T>
-  void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+  XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
     const tvec4<T> position(in.position, T(1.0f));
     out.n = normalize(m_normal * in.normal);
     out.e = -(VM * position).xyz();
@@ -51,7 +51,7 @@ struct Diffuse {
 
   // ---- fragment stage ----
   template <class T>
-  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&,
+  XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&,
                 FragmentOutputs<T, 1>& out) const {
     const glm::vec3 l = glm::normalize(glm::vec3(m_view * -l_dir));
     const tvec3<T> nn = normalize(in.n);

@@ -58,7 +58,7 @@ struct Outline {
 
   // ---- vertex stage ----
   template <class T>
-  void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+  XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
     const tvec4<T> position(in.position, T(1.0f));
     out.pe = (VM * position).xyz();
     gl_Position = PVM * position;
@@ -105,7 +105,7 @@ struct Outline {
 
   // ---- fragment stage ----
   template <class T>
-  void fragment(const GeomVaryings<T>&, const FragmentInputs<T, GeomVaryings<T>>&,
+  XH_INLINE void fragment(const GeomVaryings<T>&, const FragmentInputs<T, GeomVaryings<T>>&,
                 FragmentOutputs<T, 1>& out) const {
     out.color[0] = tvec4<T>(tvec3<T>(line_color), T(1.0f));
   }

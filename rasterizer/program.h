@@ -6,10 +6,10 @@
 //     template <class T> struct Attribs  { tvec3<T> position; tvec3<T> normal; };
 //     template <class T> struct Varyings { tvec3<T> n; };
 //     template <class T>                                        // vertex stage
-//     void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const;
+//     XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const;
 //     template <class T>                                        // fragment stage
-//     void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl,
-//                   FragmentOutputs<T, 1>& out) const;
+//     XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl,
+//                             FragmentOutputs<T, 1>& out) const;
 //   };
 //
 // Optional members, with their defaults:
@@ -29,6 +29,12 @@
 //                 GeometryOutputs<GeomVaryings<float>>& out) const;
 // and then its fragment stage reads GeomVaryings. The geometry stage runs one primitive
 // at a time in float (it branches per primitive, as GPU geometry shaders do).
+//
+// Stages are declared XH_INLINE (always inline). The core compiles each program's lane
+// code twice, into a baseline x86-64 tile loop and an AVX-512 one; GCC only inlines a
+// stage into both when told to. Left to itself it may compile a large stage once, for
+// baseline x86-64 (16 lanes as four SSE registers), and call it from the AVX-512 loop:
+// a 3x3 post pass measured 2.5x slower that way (benchmarks/bench_post).
 //
 // Attribs and Varyings hold floats only (tvecN<T> and T members): the core moves and
 // interpolates them as arrays of floats, which the static_asserts below enforce.
@@ -235,7 +241,7 @@ template <class P> using attribs_t = typename P::template Attribs<float>;
 // draws it: its one input is texCoord, (0, 0) at the viewport's lower-left corner and
 // (1, 1) at its upper-right, so a pixel centre has texCoord = (x + 1/2, y + 1/2) / size;
 // gl_FragCoord is as in any pass. A post program declares only
-//   template <class T> void fragment(const PostVaryings<T>& in,
+//   template <class T> XH_INLINE void fragment(const PostVaryings<T>& in,
 //       const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, N>& out) const;
 // (and the optional members of any program: outputs, discards, uses_derivatives).
 template <class T> struct PostVaryings {

@@ -57,19 +57,6 @@ inline const simd_detail::v16f kLaneY = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 
 // stores would stall on store forwarding). Whole rows are written back: a block never
 // straddles a tile, and every tile is owned by one worker, so rewriting a texel with its
 // own value races with nobody.
-template <class V, class E>
-XH_INLINE V load_rows(const E* p, int pitch) {
-  typedef E v4 __attribute__((vector_size(16)));
-  typedef E v8 __attribute__((vector_size(32)));
-  v4 r0, r1, r2, r3;
-  std::memcpy(&r0, p, 16);
-  std::memcpy(&r1, p + pitch, 16);
-  std::memcpy(&r2, p + 2 * pitch, 16);
-  std::memcpy(&r3, p + 3 * pitch, 16);
-  const v8 lo = __builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7);
-  const v8 hi = __builtin_shufflevector(r2, r3, 0, 1, 2, 3, 4, 5, 6, 7);
-  return V(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-}
 template <class E, class W>
 XH_INLINE void store_rows(E* p, int pitch, W v) {
   typedef E v4 __attribute__((vector_size(16)));

@@ -168,4 +168,16 @@ glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod) {
   return fetch(l, x, y);
 }
 
+tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
+  tvec4<vfloat> r;
+  for (int i = 0; i < kLanes; ++i) {
+    const glm::vec4 c = t ? texel_fetch(*t, x[i], y[i], lod) : glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    r.x.set(i, c.r);
+    r.y.set(i, c.g);
+    r.z.set(i, c.b);
+    r.w.set(i, c.a);
+  }
+  return r;
+}
+
 }  // namespace xh

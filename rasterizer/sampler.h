@@ -85,6 +85,8 @@ glm::vec4 sample_lod(const Sampler2D& s, float u, float v, float lambda);
 // clamps included; -inf where the derivatives are 0 (pure magnification).
 float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float dvdy);
 glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod);  // (0,0,0,1) outside
+// texel_fetch on 16 lanes (t may be null: incomplete, (0,0,0,1)).
+tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod);
 
 // ---- GLSL built-ins, for T = float or vfloat ----
 
@@ -138,43 +140,30 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
   if constexpr (std::is_same_v<T, float>) {
     return per_lane<T>(one);
   } else {
-    // 16 lanes: one index computation, 16 loads, the unpacking in vector code; the same
-    // float operations per lane as texel_fetch, so both paths agree bit for bit.
-    const tvec4<T> outside(T(0.0f), T(0.0f), T(0.0f), T(1.0f));
-    if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return outside;
-    const Texture& t = s.texture->level(lod);
-    const vmask in = !(x < vint(0)) && x < vint(t.width()) && !(y < vint(0)) && y < vint(t.height());
-    const vint idx = select(in, y * vint(t.pitch()) + x, vint(0));
-    // Gather through plain arrays: per-lane writes into a vector register held in memory
-    // would each stall on store forwarding.
-    alignas(64) int32_t ids[16];
-    std::memcpy(ids, &idx, sizeof(ids));
-    tvec4<T> r;
-    switch (t.format()) {
-      case Format::rgba8: {
-        alignas(64) uint32_t g[16];
-        const uint32_t* p = t.texels<uint32_t>();
-        for (int i = 0; i < 16; ++i) g[i] = p[ids[i]];
-        vint v;
-        std::memcpy(&v, g, sizeof(g));
-        const vint m(255);
-        r = tvec4<T>(to_float(v & m) / 255.0f, to_float((v >> 8) & m) / 255.0f, to_float((v >> 16) & m) / 255.0f,
-                     to_float((v >> 24) & m) / 255.0f);
-        break;
+    // 16 lanes. The common case of a post pass is inline: the lanes are one 4x4 block of
+    // texels inside the level (a fragment block reading at a constant offset), so four
+    // row loads replace the gather. Everything else (edges, scattered coordinates, other
+    // formats) goes out of line to texel_fetch_lanes. Both compute each lane with the same
+    // float operations as texel_fetch (c / 255 per unorm channel), so every path agrees
+    // bit for bit.
+    if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
+      const Texture& t = s.texture->level(lod);
+      const int x0 = lane(x, 0), y0 = lane(y, 0);
+      const bool block = x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
+                         is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)));
+      if (block) {
+        const ptrdiff_t at = ptrdiff_t(y0) * t.pitch() + x0;
+        if (t.format() == Format::rgba8) {
+          const vint v = load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch());
+          const vint m(255);
+          return tvec4<T>(to_float(v & m) / 255.0f, to_float((v >> 8) & m) / 255.0f,
+                          to_float((v >> 16) & m) / 255.0f, to_float((v >> 24) & m) / 255.0f);
+        }
+        if (t.format() == Format::r32f || t.format() == Format::depth32f)
+          return tvec4<T>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), T(0.0f), T(0.0f), T(1.0f));
       }
-      case Format::r32f:
-      case Format::depth32f: {
-        alignas(64) float g[16];
-        const float* p = t.texels<float>();
-        for (int i = 0; i < 16; ++i) g[i] = p[ids[i]];
-        std::memcpy(&r.x, g, sizeof(g));
-        r.y = r.z = T(0.0f);
-        r.w = T(1.0f);
-        break;
-      }
-      default: return per_lane<T>(one);
     }
-    return select(in, r, outside);
+    return texel_fetch_lanes(s.texture, x, y, lod);
   }
 }
 

@@ -226,4 +226,36 @@ XH_INLINE int32_t lane(vint a, int i) { return a[i]; }
 XH_INLINE void set_lane(float& a, int, float s) { a = s; }
 XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
 
+// Whether every lane is 0: an OR tree of shuffles (integer lane compares can cost 16
+// scalar compares where GCC lowers them outside an AVX-512 function).
+XH_INLINE bool is_zero(vint a) {
+  using simd_detail::v16i;
+  v16i t = a.v;
+  t |= __builtin_shuffle(t, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+  t |= __builtin_shuffle(t, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+  t |= __builtin_shuffle(t, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+  t |= __builtin_shuffle(t, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+  return t[0] == 0;
+}
+
+// Each lane's offset inside its 4x4 block (lane = 4*y + x).
+inline constexpr simd_detail::v16i kBlockX = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
+inline constexpr simd_detail::v16i kBlockY = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
+
+// A 4x4 block of 4-byte texels in lane order from rows p, p + pitch, ... (four 16-byte
+// loads and two shuffle levels, instead of 16 scalar loads).
+template <class V, class E>
+XH_INLINE V load_rows(const E* p, int pitch) {
+  typedef E v4 __attribute__((vector_size(16)));
+  typedef E v8 __attribute__((vector_size(32)));
+  v4 r0, r1, r2, r3;
+  std::memcpy(&r0, p, 16);
+  std::memcpy(&r1, p + pitch, 16);
+  std::memcpy(&r2, p + 2 * pitch, 16);
+  std::memcpy(&r3, p + 3 * pitch, 16);
+  const v8 lo = __builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7);
+  const v8 hi = __builtin_shufflevector(r2, r3, 0, 1, 2, 3, 4, 5, 6, 7);
+  return V(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+}
+
 }  // namespace xh

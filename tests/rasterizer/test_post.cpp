@@ -17,7 +17,7 @@ struct CopyBack {
   static constexpr int outputs = 2;
   Sampler2D color, depth;
   template <class T>
-  void fragment(const PostVaryings<T>&, const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, 2>& out) const {
+  XH_INLINE void fragment(const PostVaryings<T>&, const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, 2>& out) const {
     const int_t<T> x = pixel_index(gl.gl_FragCoord.x), y = pixel_index(gl.gl_FragCoord.y);
     out.color[0] = texelFetch<T>(color, x, y, 0);
     out.color[1] = texelFetch<T>(depth, x, y, 0);
@@ -28,7 +28,7 @@ struct CopyBack {
 struct Coords {
   static constexpr int outputs = 2;
   template <class T>
-  void fragment(const PostVaryings<T>& in, const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, 2>& out) const {
+  XH_INLINE void fragment(const PostVaryings<T>& in, const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, 2>& out) const {
     out.color[0] = tvec4<T>(in.texCoord.x, in.texCoord.y, T(0.0f), T(1.0f));
     out.color[1] = gl.gl_FragCoord;
   }
@@ -71,6 +71,64 @@ TEST(Post, RenderToTextureRoundTripIsExact) {
       for (int x = 0; x < W; ++x) {
         ASSERT_EQ(c2.read(x, y), color.read(x, y)) << x << "," << y;
         ASSERT_EQ(d2.read(x, y).r, depth.read_depth(x, y)) << x << "," << y;
+      }
+  }
+}
+
+// Sums a 3x3 neighbourhood of an rgba8 and an r32f texture: interior blocks take
+// texelFetch's row-load path, blocks at the borders (and lanes outside the texture) the
+// per-lane path; both must give what the scalar reference computes texel by texel.
+struct Neighbourhood {
+  static constexpr int outputs = 2;
+  Sampler2D rgba, depth;
+  template <class T>
+  XH_INLINE void fragment(const PostVaryings<T>&, const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, 2>& out) const {
+    const int_t<T> x = pixel_index(gl.gl_FragCoord.x), y = pixel_index(gl.gl_FragCoord.y);
+    tvec4<T> a(T(0.0f)), b(T(0.0f));
+    for (int j = -1; j <= 1; ++j)
+      for (int i = -1; i <= 1; ++i) {
+        a = a + texelFetch<T>(rgba, x + i, y + j, 0) * T(float(3 * j + i + 5));
+        b = b + texelFetch<T>(depth, x + i, y + j, 0) * T(float(3 * j + i + 5));
+      }
+    out.color[0] = a;
+    out.color[1] = b;
+  }
+};
+
+TEST(Post, NeighbourhoodFetchesAgreeOnEveryPathAndAtTheBorders) {
+  constexpr int W = 70, H = 37;  // edge blocks partly outside the texture
+  Texture src(Format::rgba8, W, H), dep(Format::depth32f, W, H);
+  std::mt19937 rng(9);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      src.texels<uint32_t>()[y * src.pitch() + x] = uint32_t(rng());
+      dep.texels<float>()[y * dep.pitch() + x] = float(rng() % 1000) / 999.0f;
+    }
+  const MipTexture sv = MipTexture::view(src), dv = MipTexture::view(dep);
+  Neighbourhood prog;
+  prog.rgba = Sampler2D{&sv, {}};
+  prog.depth = Sampler2D{&dv, {}};
+  Texture o1(Format::rgba32f, W, H), o2(Format::rgba32f, W, H);
+  Framebuffer fb;
+  fb.color[0] = &o1;
+  fb.color[1] = &o2;
+  DrawState ps;
+  ps.viewport = {0, 0, W, H};
+  ps.textures = {&src, &dep};
+  Renderer r(2);
+  for (ShadingPath path : {ShadingPath::simd, ShadingPath::scalar}) {
+    r.set_shading_path(path);
+    r.post(ps, fb, prog);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        glm::vec4 a(0.0f), b(0.0f);
+        for (int j = -1; j <= 1; ++j)
+          for (int i = -1; i <= 1; ++i) {
+            a = a + texel_fetch(sv, x + i, y + j, 0) * float(3 * j + i + 5);
+            b = b + texel_fetch(dv, x + i, y + j, 0) * float(3 * j + i + 5);
+          }
+        ASSERT_EQ(o1.read(x, y), a) << x << "," << y;
+        ASSERT_EQ(o2.read(x, y), b) << x << "," << y;
       }
   }
 }
