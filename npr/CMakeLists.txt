@@ -1,4 +1,8 @@
-# The filters: header-only shader programs over the core (one file per filter).
-add_library(crosshatch_npr INTERFACE)
-target_include_directories(crosshatch_npr INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosshatch_npr INTERFACE crosshatch_rasterizer)
+# The filters: shader programs over the core (one header per filter), the parameters they
+# declare, the tonal art maps hatching samples, and the frame that chains the passes.
+add_library(crosshatch_npr
+  frame.cpp
+  params.cpp
+  tonal_art_map.cpp)
+target_include_directories(crosshatch_npr PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosshatch_npr PUBLIC crosshatch_rasterizer crosshatch_io PRIVATE crosshatch_flags)

@@ -24,17 +24,23 @@
 
 #include "npr/attribs.h"
 #include "npr/camera.h"
+#include "npr/params.h"
 #include "rasterizer/program.h"
 
 namespace xh {
 
+#define XH_OUTLINE_PARAMS(X)                                                             \
+  X(color, line_color, (0.0f, 0.0f, 0.0f), 0, 1, "line colour")                           \
+  X(f32, line_width, (2.0f), 0.5, 255, "line width in pixels (glLineWidth)")              \
+  X(flag, borders, (true), 0, 1, "also draw edges with no neighbour (open rims)")         \
+  X(flag, creases, (false), 0, 1, "also draw edges sharper than crease_angle")            \
+  X(f32, crease_angle, (60.0f), 0, 180, "degrees between the two faces' normals for a crease")
+
 struct Outline {
+  static constexpr const char* name = "outlines";
   // ---- uniforms ----
   glm::mat4 PVM{1.0f}, VM{1.0f};
-  glm::vec3 line_color{0.0f, 0.0f, 0.0f};
-  bool borders = true;         // also draw edges with no neighbour (open rims)
-  bool creases = false;        // also draw edges sharper than crease_angle
-  float crease_angle = 60.0f;  // degrees between the two faces' normals
+  XH_PARAMS(XH_OUTLINE_PARAMS)
 
   // The filled pass under the lines: glPolygonOffset(factor, units). Next to a silhouette
   // the surface inside it is nearer than the edge by about its depth slope per pixel, and

@@ -119,6 +119,25 @@ MipTexture::MipTexture(const Texture& base, bool mipmaps) {
   }
 }
 
+MipTexture MipTexture::from_levels(std::vector<Texture> levels) {
+  if (levels.empty() || levels[0].empty()) throw Error("texture: a mip chain needs a level 0");
+  if (is_integer(levels[0].format())) {
+    throw Error(std::string("texture: ") + format_name(levels[0].format()) + " cannot be filtered or mipmapped");
+  }
+  for (size_t l = 1; l < levels.size(); ++l) {
+    const Texture& a = levels[l - 1];
+    const Texture& b = levels[l];
+    if (b.format() != a.format() || b.width() != std::max(1, a.width() / 2) ||
+        b.height() != std::max(1, a.height() / 2)) {
+      throw Error("texture: mip level " + std::to_string(l) + " is not half of level " + std::to_string(l - 1) +
+                  " in the same format (GL 4.5 §8.14.3)");
+    }
+  }
+  MipTexture m;
+  m.levels_ = std::move(levels);
+  return m;
+}
+
 MipTexture MipTexture::view(const Texture& target) {
   MipTexture m;
   m.external_ = &target;

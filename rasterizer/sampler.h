@@ -57,6 +57,10 @@ class MipTexture {
   // reads): no copy; the target must outlive the view. Integer targets are viewed too,
   // for texelFetch.
   static MipTexture view(const Texture& target);
+  // A chain made by the caller (e.g. tonal art maps, whose levels are drawn, not
+  // filtered): level l+1 must be max(1, floor(w / 2)) x max(1, floor(h / 2)) of level l
+  // and all levels one filterable format. Throws xh::Error otherwise.
+  static MipTexture from_levels(std::vector<Texture> levels);
 
   int levels() const { return external_ ? 1 : static_cast<int>(levels_.size()); }
   const Texture& level(int l) const { return external_ ? *external_ : levels_[static_cast<size_t>(l)]; }

@@ -134,6 +134,11 @@ XH_INLINE vfloat select(vmask m, vfloat a, vfloat b) {
 XH_INLINE vint select(vmask m, vint a, vint b) { return vint(m.m != 0 ? a.v : b.v); }
 XH_INLINE float select(bool m, float a, float b) { return m ? a : b; }
 XH_INLINE int32_t select(bool m, int32_t a, int32_t b) { return m ? a : b; }
+// GLSL clamp(ivec, int, int): one compare per select (see is_zero on combined masks).
+XH_INLINE vint clamp(vint x, int32_t lo, int32_t hi) {
+  return select(x < vint(lo), vint(lo), select(vint(hi) < x, vint(hi), x));
+}
+XH_INLINE int32_t clamp(int32_t x, int32_t lo, int32_t hi) { return x < lo ? lo : (hi < x ? hi : x); }
 
 // Bit casts and conversions (truncation toward zero, as GLSL int(x)).
 XH_INLINE vint float_bits_to_int(vfloat a) {

@@ -13,6 +13,8 @@ packages=(
   libcli11-dev
   # io: glTF
   libtinygltf-dev nlohmann-json3-dev
+  # io: image files (PNG, EXR, ...)
+  libopenimageio-dev fonts-dejavu-core
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -1,0 +1,311 @@
+// The passes of a frame (see frame.h).
+#include "npr/frame.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "npr/gbuffer.h"
+#include "rasterizer/adjacency.h"
+#include "rasterizer/error.h"
+
+namespace xh {
+namespace {
+
+const std::vector<std::string> kSurfaces = {"diffuse", "toon", "rim", "gooch", "hatching"};
+const std::vector<std::string> kPosts = {"sobel", "pixelation"};
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// The tonal art map every hatching frame samples: made once, on first use.
+const TonalArtMap& shared_tonal_art_map() {
+  static const TonalArtMap tam = make_tonal_art_map(256);
+  return tam;
+}
+
+// The colour targets of a frame: post passes read one and write the other.
+struct Targets {
+  Texture color, depth;
+};
+
+}  // namespace
+
+const std::vector<std::string>& filter_names() {
+  static const std::vector<std::string> names = {"diffuse",  "toon",     "rim",   "gooch",
+                                                 "hatching", "outlines", "sobel", "pixelation"};
+  return names;
+}
+
+FilterChain FilterChain::parse(const std::string& names) {
+  FilterChain c;
+  bool surface_named = false;
+  std::vector<std::string> seen;
+  size_t start = 0;
+  while (true) {
+    const size_t plus = names.find('+', start);
+    const std::string n = names.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    std::string all;
+    for (const std::string& f : filter_names()) all += (all.empty() ? "" : ", ") + f;
+    if (!contains(filter_names(), n)) throw Error("--filter '" + names + "': unknown filter '" + n + "' (filters: " + all + ")");
+    if (contains(seen, n)) throw Error("--filter '" + names + "': '" + n + "' is named twice");
+    seen.push_back(n);
+    if (contains(kSurfaces, n)) {
+      if (surface_named) throw Error("--filter '" + names + "': two surface filters ('" + c.surface + "' and '" + n + "'); choose one");
+      c.surface = n;
+      surface_named = true;
+    } else if (n == "outlines") {
+      c.outlines = true;
+    } else {
+      c.post.push_back(n);
+    }
+    if (plus == std::string::npos) break;
+    start = plus + 1;
+  }
+  return c;
+}
+
+std::string FilterChain::name() const {
+  std::string n = surface;
+  if (outlines) n += "+outlines";
+  for (const std::string& p : post) n += "+" + p;
+  return n;
+}
+
+bool FilterChain::has(const std::string& filter) const {
+  return surface == filter || (filter == "outlines" && outlines) || contains(post, filter);
+}
+
+std::vector<FilterChain::NamedParam> FilterChain::params() {
+  std::vector<NamedParam> out;
+  auto add = [&](const char* filter, std::vector<ParamRef> refs) {
+    for (const ParamRef& r : refs) out.push_back({filter, r});
+  };
+  add(Diffuse::name, diffuse.params());
+  add(Toon::name, toon.params());
+  add(Rim::name, rim.params());
+  add(Gooch::name, gooch.params());
+  add(Hatching::name, hatching.params());
+  add(Outline::name, outline.params());
+  add(Sobel::name, sobel.params());
+  add(Pixelation::name, pixelation.params());
+  return out;
+}
+
+void FilterChain::set(const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  const size_t dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
+    throw Error("--set '" + assignment + "': expected FILTER.NAME=VALUE (e.g. toon.num_divisions=3)");
+  }
+  const std::string filter = assignment.substr(0, dot);
+  const std::string name = assignment.substr(dot + 1, eq - dot - 1);
+  const std::string value = assignment.substr(eq + 1);
+  if (!contains(filter_names(), filter)) throw Error("--set '" + assignment + "': unknown filter '" + filter + "'");
+  std::string known;
+  for (const NamedParam& p : params()) {
+    if (p.filter != filter) continue;
+    if (name == p.ref.name) {
+      set_param(p.ref, value, filter + "." + name);
+      return;
+    }
+    known += (known.empty() ? "" : ", ") + std::string(p.ref.name);
+  }
+  throw Error("--set '" + assignment + "': " + filter + " has no parameter '" + name + "' (it has: " + known + ")");
+}
+
+Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation, float distance, float fov) {
+  glm::vec3 lo(0.0f), hi(0.0f);
+  if (!m.positions.empty()) lo = hi = m.positions[0];
+  for (const glm::vec3& p : m.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const glm::vec3 c = (lo + hi) * 0.5f;
+  const float r = std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+  Camera cam;
+  cam.fov_y_degrees = fov;
+  const float half = glm::radians(fov) * 0.5f;
+  const float fit = std::min(std::sin(half), std::sin(half) * aspect);
+  const float d = distance > 0.0f ? distance * r : r / fit * 1.02f;
+  const float az = glm::radians(azimuth), el = glm::radians(elevation);
+  const glm::vec3 dir(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
+  cam.target = c;
+  cam.eye = c + dir * d;
+  cam.up = std::abs(dir.y) > 0.999f ? glm::vec3(0.0f, 0.0f, -1.0f) : glm::vec3(0.0f, 1.0f, 0.0f);
+  cam.near_plane = std::max(d - r * 1.5f, d * 0.01f);
+  cam.far_plane = d + r * 1.5f;
+  return cam;
+}
+
+Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats) {
+  if (!scene.mesh || scene.mesh->indices.empty()) throw Error("render: the scene has no triangles to draw");
+  const Mesh& mesh = *scene.mesh;
+  FrameStats st;
+  const auto pixelation_it = std::find(chain.post.begin(), chain.post.end(), "pixelation");
+  const bool anchored = pixelation_it != chain.post.end() && chain.pixelation.anchored;
+  const int ps = chain.pixelation.pixelSize;
+  // The size passes 1-3 render at.
+  const int sw = anchored ? (w + ps - 1) / ps : w, sh = anchored ? (h + ps - 1) / ps : h;
+
+  Transforms tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
+  if (anchored) tf.PVM = pixelation_snap_matrix(tf.PVM, sw, sh) * tf.PVM;
+
+  std::vector<SurfaceAttribs<float>> verts(mesh.positions.size());
+  const bool has_uvs = mesh.uvs.size() == mesh.positions.size();
+  for (size_t i = 0; i < verts.size(); ++i) {
+    verts[i].position = tvec3<float>(mesh.positions[i]);
+    verts[i].normal = tvec3<float>(mesh.normals.size() == verts.size() ? mesh.normals[i] : glm::vec3(0, 0, 1));
+    verts[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
+  }
+  const std::span<const SurfaceAttribs<float>> vspan(verts);
+  const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
+
+  Texture color(Format::rgba8, sw, sh), depth(Format::depth32f, sw, sh);
+  r.clear(color, glm::vec4(chain.background, 1.0f));
+  r.clear_depth(depth, 1.0f);
+  Framebuffer fb;
+  fb.color[0] = &color;
+  fb.depth = &depth;
+  DrawState state;
+  state.viewport = {0, 0, sw, sh};
+  state.depth_test = true;
+  state.cull = scene.cull_back ? CullFace::back : CullFace::none;
+  if (chain.outlines) {
+    // Lines get no polygon offset in GL (§14.6.5): push the filled pass back instead.
+    state.polygon_offset = true;
+    const glm::vec2 off = Outline::filled_pass_offset(chain.outline.line_width);
+    state.offset_factor = off.x;
+    state.offset_units = off.y;
+  }
+  auto count = [&] {
+    st.fragments += r.last_draw().fragments;
+    ++st.passes;
+  };
+
+  // ---- 1. surface ----
+  auto surface = [&](auto& program) {
+    program.set_transforms(tf);
+    program.l_dir = chain.l_dir;
+    r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
+    count();
+  };
+  if (chain.surface == "diffuse") surface(chain.diffuse);
+  else if (chain.surface == "toon") surface(chain.toon);
+  else if (chain.surface == "rim") surface(chain.rim);
+  else if (chain.surface == "gooch") surface(chain.gooch);
+  else if (chain.surface == "hatching") {
+    chain.hatching.use_map(shared_tonal_art_map());
+    const int coords = chain.hatching.coords;
+    if (!has_uvs) chain.hatching.coords = 1;  // the documented fallback: screen space
+    surface(chain.hatching);
+    chain.hatching.coords = coords;
+  }
+
+  // ---- 2. outlines ----
+  if (chain.outlines) {
+    std::vector<uint32_t> adj;
+    build_adjacency(mesh.indices, mesh.positions, adj);
+    chain.outline.set_transforms(tf);
+    DrawState ls;
+    ls.viewport = state.viewport;
+    ls.depth_test = true;
+    ls.depth_func = CompareFunc::lequal;
+    ls.depth_write = false;
+    ls.line_width = chain.outline.line_width;
+    const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
+    r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
+    count();
+    st.lines += r.last_draw().primitives_out;
+  }
+
+  // ---- 3. G-buffer ----
+  Texture gbuf, gdepth;
+  const bool needs_gbuffer = chain.has("sobel") && chain.sobel.source != 0;
+  if (needs_gbuffer) {
+    gbuf = Texture(Format::rgba32f, sw, sh);
+    gdepth = Texture(Format::depth32f, sw, sh);
+    glm::vec3 lo = mesh.positions[0], hi = lo;
+    for (const glm::vec3& p : mesh.positions) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+    }
+    GBuffer g;
+    g.set_transforms(tf);
+    g.depth_scale = 1.0f / std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+    // The background is far away: one scene diameter behind the far side.
+    r.clear(gbuf, glm::vec4(0.0f, 0.0f, 0.0f,
+                            (glm::length(scene.camera.eye - scene.camera.target) + 2.0f / g.depth_scale) * g.depth_scale));
+    r.clear_depth(gdepth, 1.0f);
+    Framebuffer gfb;
+    gfb.color[0] = &gbuf;
+    gfb.depth = &gdepth;
+    DrawState gs = state;
+    gs.polygon_offset = false;
+    r.draw_elements(gs, gfb, g, vspan, Topology::triangles, ib);
+    count();
+  }
+
+  // ---- 4. post passes ----
+  Texture current = std::move(color);
+  for (const std::string& p : chain.post) {
+    const bool low = anchored && current.width() != w;  // still at the block resolution
+    const int pw = current.width(), ph = current.height();
+    const MipTexture image = MipTexture::view(current);
+    DrawState sobel_state;
+    sobel_state.viewport = {0, 0, pw, ph};
+    if (p == "sobel") {
+      Texture out(Format::rgba8, pw, ph);
+      const MipTexture gview = needs_gbuffer ? MipTexture::view(gbuf) : MipTexture();
+      chain.sobel.image = Sampler2D{&image, {}};
+      chain.sobel.gbuffer = Sampler2D{needs_gbuffer ? &gview : nullptr, {}};
+      sobel_state.textures = {&current, needs_gbuffer ? &gbuf : nullptr};
+      Framebuffer pfb;
+      pfb.color[0] = &out;
+      r.post(sobel_state, pfb, chain.sobel);
+      count();
+      current = std::move(out);
+    } else {  // pixelation
+      Texture out(Format::rgba8, w, h);
+      DrawState up;
+      up.viewport = {0, 0, w, h};
+      PixelationUpscale upscale;
+      upscale.pixelSize = ps;
+      Texture means;
+      MipTexture means_view;
+      if (low) {
+        // Anchored: the image already is the block means.
+        means_view = MipTexture::view(current);
+        up.textures = {&current};
+      } else {
+        means = Texture(Format::rgba8, (pw + ps - 1) / ps, (ph + ps - 1) / ps);
+        PixelationMean mean;
+        mean.image = Sampler2D{&image, {}};
+        mean.pixelSize = ps;
+        DrawState ms;
+        ms.viewport = {0, 0, means.width(), means.height()};
+        ms.textures = {&current};
+        Framebuffer mfb;
+        mfb.color[0] = &means;
+        r.post(ms, mfb, mean);
+        count();
+        means_view = MipTexture::view(means);
+        up.textures = {&means};
+      }
+      upscale.means = Sampler2D{&means_view, {}};
+      Framebuffer ufb;
+      ufb.color[0] = &out;
+      r.post(up, ufb, upscale);
+      count();
+      current = std::move(out);
+    }
+  }
+  if (current.width() != w || current.height() != h) {
+    throw Error("render: internal: the frame ended at " + std::to_string(current.width()) + "x" +
+                std::to_string(current.height()));
+  }
+  if (stats) *stats = st;
+  return current;
+}
+
+}  // namespace xh

@@ -1,0 +1,98 @@
+// A frame: the passes that render one scene with a chain of filters, in the order a GL
+// application would issue them.
+//
+//   1. surface pass: one surface filter (diffuse, toon, rim, gooch or hatching) into colour
+//      and depth; pushed back with polygon offset when outlines follow (lines get none);
+//   2. outlines: the silhouette geometry stage over the adjacency index buffer, depth
+//      tested against pass 1;
+//   3. G-buffer (only for Sobel on normals or depth): normal + distance into RGBA32F;
+//   4. post passes, in the order named: sobel (ink over the image), pixelation (block
+//      means, then upscale); each reads the previous colour target and writes a new one.
+//
+// With pixelation's anchored mode, passes 1-3 and any Sobel before it run at the block
+// resolution with a snapped projection, and pixelation is only its upscale pass.
+//
+// Filter names combine with '+': "toon+outlines", "gooch+sobel", "hatching+outlines".
+// Parameters are addressed as FILTER.NAME ("toon.num_divisions").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/mesh.h"
+#include "npr/camera.h"
+#include "npr/diffuse.h"
+#include "npr/gooch.h"
+#include "npr/hatching.h"
+#include "npr/outline.h"
+#include "npr/pixelation.h"
+#include "npr/rim.h"
+#include "npr/sobel.h"
+#include "npr/toon.h"
+#include "rasterizer/renderer.h"
+
+namespace xh {
+
+// Every filter name, in the order --help and --all list them.
+const std::vector<std::string>& filter_names();
+
+struct FilterChain {
+  std::string surface = "diffuse";   // diffuse | toon | rim | gooch | hatching
+  bool outlines = false;
+  std::vector<std::string> post;     // "sobel", "pixelation", in order
+
+  // Every filter's parameters, used or not (one --set may precede the choice of filter).
+  Diffuse diffuse;
+  Toon toon;
+  Rim rim;
+  Gooch gooch;
+  Hatching hatching;
+  Outline outline;
+  Sobel sobel;
+  Pixelation pixelation;
+
+  // Frame-wide settings.
+  glm::vec3 background{1.0f, 1.0f, 1.0f};
+  glm::vec4 l_dir{-0.4f, -1.0f, -0.6f, 0.0f};  // the seed's light direction, world space
+
+  // "toon+outlines" -> a chain; throws xh::Error naming an unknown or doubled filter, or
+  // two surface filters.
+  static FilterChain parse(const std::string& names);
+  std::string name() const;
+  bool has(const std::string& filter) const;
+
+  struct NamedParam {
+    std::string filter;
+    ParamRef ref;
+  };
+  std::vector<NamedParam> params();
+  // "toon.num_divisions=3": throws xh::Error for an unknown name or a bad value.
+  void set(const std::string& assignment);
+};
+
+// The scene as the filters see it: one mesh (world space after `model`), its camera.
+struct FrameScene {
+  const Mesh* mesh = nullptr;
+  glm::mat4 model{1.0f};
+  Camera camera;
+  bool cull_back = false;  // closed meshes only: open ones show their inside
+};
+
+struct FrameStats {
+  uint64_t fragments = 0;   // shaded, every pass
+  uint64_t lines = 0;       // emitted by the outline geometry stage
+  int passes = 0;
+};
+
+// Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
+// any thread count.
+Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h,
+                     FrameStats* stats = nullptr);
+
+// A camera that frames the mesh's bounding sphere, from `azimuth` and `elevation` degrees
+// (0, 0: looking down -z; positive elevation from above) at `distance` radii (0: fit the
+// sphere in the view), with a vertical field of view of fov degrees.
+Camera orbit_camera(const Mesh& m, float aspect, float azimuth = 30.0f, float elevation = 25.0f,
+                    float distance = 0.0f, float fov = 40.0f);
+
+}  // namespace xh

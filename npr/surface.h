@@ -1,0 +1,61 @@
+// The seed's vertex stage, shared by every surface filter (diffuse, toon, rim, Gooch,
+// hatching), and the light direction its fragment stages start from:
+//
+//   uniform mat4 PVM, VM; uniform mat3 m_normal; uniform mat4 m_view; uniform vec4 l_dir;
+//   in vec4 position; in vec3 normal;
+//   out vec3 n, e;
+//   void main() {
+//     n = normalize(m_normal * normal);   // eye-space normal
+//     e = -vec3(VM * position);           // towards the eye, in eye space
+//     gl_Position = PVM * position;
+//   }
+//   // fragment stage: vec3 l = normalize(vec3(m_view * -l_dir));
+#pragma once
+
+#include "npr/attribs.h"
+#include "npr/camera.h"
+#include "rasterizer/program.h"
+
+namespace xh {
+
+// The seed's Blinn-Phong highlight, computed only where the light reaches (i > 0):
+//   if (i > 0.0) spec = specular * pow(max(dot(normalize(l + ee), nn), 0.0), shininess);
+template <class T>
+XH_INLINE tvec3<T> seed_specular(const tvec3<T>& l, const tvec3<T>& ee, const tvec3<T>& nn, const T& i,
+                                 const glm::vec3& specular, float shininess) {
+  const T intSpec = max(dot(normalize(l + ee), nn), T(0.0f));
+  return select(i > T(0.0f), tvec3<T>(specular) * pow(intSpec, shininess), tvec3<T>(T(0.0f)));
+}
+
+struct SeedSurface {
+  // ---- uniforms (set per frame from the camera, not filter parameters) ----
+  glm::mat4 PVM{1.0f}, VM{1.0f}, m_view{1.0f};
+  glm::mat3 m_normal{1.0f};
+  glm::vec4 l_dir{-0.4f, -1.0f, -0.6f, 0.0f};  // light direction, world space
+
+  void set_transforms(const Transforms& t) {
+    PVM = t.PVM;
+    VM = t.VM;
+    m_view = t.m_view;
+    m_normal = t.m_normal;
+  }
+  // l: towards the light, in eye space (uniform over the draw, so computed once).
+  glm::vec3 light() const { return glm::normalize(glm::vec3(m_view * -l_dir)); }
+
+  template <class T> using Attribs = SurfaceAttribs<T>;
+  template <class T> struct Varyings {
+    tvec3<T> n;
+    tvec3<T> e;
+  };
+
+  // ---- vertex stage ----
+  template <class T>
+  XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+    const tvec4<T> position(in.position, T(1.0f));
+    out.n = normalize(m_normal * in.normal);
+    out.e = -(VM * position).xyz();
+    gl_Position = PVM * position;
+  }
+};
+
+}  // namespace xh
