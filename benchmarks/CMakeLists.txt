@@ -8,3 +8,6 @@ target_link_libraries(bench_geometry PRIVATE crosshatch_io crosshatch_npr benchm
 add_executable(bench_post bench_post.cpp)
 target_include_directories(bench_post PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_post PRIVATE crosshatch_rasterizer benchmark::benchmark crosshatch_flags)
+add_executable(bench_filters bench_filters.cpp)
+target_include_directories(bench_filters PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_filters PRIVATE crosshatch_io crosshatch_npr benchmark::benchmark crosshatch_flags)
