@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "npr/gbuffer.h"
 #include "rasterizer/adjacency.h"
@@ -24,10 +25,16 @@ const TonalArtMap& shared_tonal_art_map() {
   return tam;
 }
 
-// The colour targets of a frame: post passes read one and write the other.
-struct Targets {
-  Texture color, depth;
-};
+// The centre and radius of the sphere around the mesh's bounding box (radius >= 1e-6).
+std::pair<glm::vec3, float> bounding_sphere(const Mesh& m) {
+  glm::vec3 lo(0.0f), hi(0.0f);
+  if (!m.positions.empty()) lo = hi = m.positions[0];
+  for (const glm::vec3& p : m.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  return {(lo + hi) * 0.5f, std::max(glm::length(hi - lo) * 0.5f, 1e-6f)};
+}
 
 }  // namespace
 
@@ -115,14 +122,7 @@ void FilterChain::set(const std::string& assignment) {
 }
 
 Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation, float distance, float fov) {
-  glm::vec3 lo(0.0f), hi(0.0f);
-  if (!m.positions.empty()) lo = hi = m.positions[0];
-  for (const glm::vec3& p : m.positions) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  const glm::vec3 c = (lo + hi) * 0.5f;
-  const float r = std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+  const auto [c, r] = bounding_sphere(m);
   Camera cam;
   cam.fov_y_degrees = fov;
   const float half = glm::radians(fov) * 0.5f;
@@ -225,14 +225,9 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   if (needs_gbuffer) {
     gbuf = Texture(Format::rgba32f, sw, sh);
     gdepth = Texture(Format::depth32f, sw, sh);
-    glm::vec3 lo = mesh.positions[0], hi = lo;
-    for (const glm::vec3& p : mesh.positions) {
-      lo = glm::min(lo, p);
-      hi = glm::max(hi, p);
-    }
     GBuffer g;
     g.set_transforms(tf);
-    g.depth_scale = 1.0f / std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+    g.depth_scale = 1.0f / bounding_sphere(mesh).second;
     // The background is far away: one scene diameter behind the far side.
     r.clear(gbuf, glm::vec4(0.0f, 0.0f, 0.0f,
                             (glm::length(scene.camera.eye - scene.camera.target) + 2.0f / g.depth_scale) * g.depth_scale));
