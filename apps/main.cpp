@@ -3,7 +3,8 @@
 //   crosshatch render [SCENE] [--filter NAME[+NAME...]] [--set FILTER.NAME=VALUE ...]
 //                     [--size WxH] [--threads N] [--path simd|scalar]
 //                     [--azimuth DEG] [--elevation DEG] [--distance RADII] [--fov DEG]
-//                     [--light X,Y,Z] [--background R,G,B] [--all] [-o FILE|DIR]
+//                     [--light X,Y,Z] [--background R,G,B] [--no-model-colors] [--all]
+//                     [-o FILE|DIR]
 //
 // SCENE: teapot (default), teapot:N, torus:NUxNV, or a .gltf/.glb file. The output's
 // extension picks its format (.png, .exr, .ppm, ...). With --all, -o names a folder that
@@ -42,6 +43,7 @@ struct RenderOptions {
   std::string light = "-0.4,-1,-0.6";
   std::string background = "1,1,1";
   bool all = false;
+  bool no_model_colors = false;
   std::string output = "crosshatch.png";
 };
 
@@ -144,6 +146,7 @@ int render(RenderOptions& o) {
     if (o.line_width_given) c.set("outlines.line_width=" + std::to_string(o.line_width));
     c.l_dir = glm::vec4(light, 0.0f);
     c.background = background;
+    c.model_colors = !o.no_model_colors;
     chains.push_back(c);
   }
   if (o.all) {
@@ -209,6 +212,8 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--fov", ro.fov, "vertical field of view, degrees")->capture_default_str();
   render_cmd->add_option("--light", ro.light, "light direction X,Y,Z in world space (the seed's l_dir)")->capture_default_str();
   render_cmd->add_option("--background", ro.background, "background colour R,G,B in [0, 1]")->capture_default_str();
+  render_cmd->add_flag("--no-model-colors", ro.no_model_colors,
+                       "ignore the model's colours (glTF base colour, COLOR_0): use the filter's colour parameter");
   render_cmd->add_flag("--all", ro.all, "render every filter into the folder -o names, plus contact_sheet.png");
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();

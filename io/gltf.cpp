@@ -15,6 +15,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "rasterizer/error.h"
+#include "rasterizer/sampler.h"
 
 namespace xh {
 
@@ -27,11 +28,26 @@ size_t GltfScene::triangle_count() const {
 Mesh GltfScene::merged() const {
   Mesh m;
   bool normals = true;
-  for (const ScenePrimitive& p : primitives) normals = normals && p.has_normals;
+  bool uvs = true, colors = false;
+  for (const ScenePrimitive& p : primitives) {
+    normals = normals && p.has_normals;
+    uvs = uvs && p.mesh.uvs.size() == p.mesh.positions.size();
+    colors = colors || !p.color0.empty() || glm::vec3(p.base_color) != glm::vec3(1.0f);
+  }
   for (const ScenePrimitive& p : primitives) {
     const uint32_t base = static_cast<uint32_t>(m.positions.size());
     m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
     if (normals) m.normals.insert(m.normals.end(), p.mesh.normals.begin(), p.mesh.normals.end());
+    if (uvs) m.uvs.insert(m.uvs.end(), p.mesh.uvs.begin(), p.mesh.uvs.end());
+    if (colors) {
+      // The material's base colour times COLOR_0 (glTF 2.0 §3.9.2), per vertex; both are
+      // linear, the filters' colours are display values (the seed writes them straight
+      // to a non-sRGB framebuffer), so the product is encoded to sRGB.
+      for (size_t v = 0; v < p.mesh.positions.size(); ++v) {
+        const glm::vec3 c = glm::vec3(p.base_color) * (p.color0.empty() ? glm::vec3(1.0f) : p.color0[v]);
+        m.colors.emplace_back(linear_to_srgb(c.r), linear_to_srgb(c.g), linear_to_srgb(c.b));
+      }
+    }
     for (uint32_t i : p.mesh.indices) m.indices.push_back(base + i);
   }
   return m;
@@ -341,6 +357,21 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
     mesh.uvs.resize(nv);
     for (size_t v = 0; v < nv; ++v) mesh.uvs[v] = glm::vec2(float(uv[2 * v]), float(uv[2 * v + 1]));
   }
+  if (auto it = p.attributes.find("COLOR_0"); it != p.attributes.end()) {
+    // glTF 2.0 §3.7.2.1: VEC3 or VEC4, float or normalized unsigned byte/short; linear
+    // RGB. Alpha is read and dropped: the filters draw opaque surfaces.
+    const int ai = it->second;
+    if (ai >= 0 && static_cast<size_t>(ai) < m.accessors.size() && m.accessors[static_cast<size_t>(ai)].componentType != F &&
+        !m.accessors[static_cast<size_t>(ai)].normalized) {
+      cx.fail("COLOR_0 integer components must be normalized", where + "/attributes/COLOR_0");
+    }
+    const std::vector<double> col = read_accessor(cx, ai, TINYGLTF_TYPE_VEC3, {F, UB, US}, where + "/attributes/COLOR_0", true);
+    if (col.size() / 3 != nv) cx.fail("COLOR_0 count differs from POSITION count", where);
+    sp.color0.resize(nv);
+    for (size_t v = 0; v < nv; ++v) {
+      sp.color0[v] = glm::clamp(glm::vec3(float(col[3 * v]), float(col[3 * v + 1]), float(col[3 * v + 2])), 0.0f, 1.0f);
+    }
+  }
   std::vector<uint32_t> idx;
   if (p.indices >= 0) {
     const std::vector<double> ix = read_accessor(cx, p.indices, TINYGLTF_TYPE_SCALAR,
@@ -380,6 +411,11 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
   if (p.material >= 0 && static_cast<size_t>(p.material) < m.materials.size()) {
     const auto& f = m.materials[static_cast<size_t>(p.material)].pbrMetallicRoughness.baseColorFactor;
     if (f.size() == 4) sp.base_color = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
+    for (int c = 0; c < 4; ++c) {
+      if (!(sp.base_color[c] >= 0.0f && sp.base_color[c] <= 1.0f)) {
+        cx.fail("baseColorFactor is not in [0, 1]", "/materials/" + std::to_string(p.material) + "/pbrMetallicRoughness");
+      }
+    }
   } else if (p.material >= 0) {
     cx.fail("material " + std::to_string(p.material) + " does not exist", where);
   }

@@ -37,7 +37,8 @@ struct ScenePrimitive {
   Mesh mesh;             // world-space positions, unit normals (if the file had them)
   bool has_normals = false;
   int mesh_index = -1, primitive_index = -1, node_index = -1;
-  glm::vec4 base_color{1.0f};
+  glm::vec4 base_color{1.0f};       // pbrMetallicRoughness.baseColorFactor, linear
+  std::vector<glm::vec3> color0;    // COLOR_0 (linear RGB), or empty
 };
 
 struct GltfScene {
@@ -45,8 +46,9 @@ struct GltfScene {
   std::vector<std::string> warnings;
   glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
   size_t triangle_count() const;
-  // Every primitive in one mesh (indices rebased); normals only if every primitive has
-  // them, else none.
+  // Every primitive in one mesh (indices rebased); normals and uvs only if every
+  // primitive has them, else none; colours (base colour times COLOR_0, sRGB-encoded) if
+  // any primitive is coloured.
   Mesh merged() const;
 };
 

@@ -1,5 +1,5 @@
 // A triangle mesh as the loaders and built-in models hand it to the filters: positions,
-// normals and uvs per vertex, and a 32-bit triangle list. Counter-clockwise triangles
+// normals, uvs and material colours per vertex, and a 32-bit triangle list. Counter-clockwise triangles
 // face the viewer (GL's default glFrontFace).
 #pragma once
 
@@ -14,6 +14,10 @@ struct Mesh {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;
+  // The surface colour per vertex, as a display (sRGB-encoded) value like the filters'
+  // colour parameters (glTF: base colour factor times COLOR_0, encoded); empty when the
+  // model gives none, and the filters use their own colour parameter.
+  std::vector<glm::vec3> colors;
   std::vector<uint32_t> indices;  // three per triangle
 
   size_t triangle_count() const { return indices.size() / 3; }

@@ -2,8 +2,8 @@
 // drawn over. The seed's vertex stage (surface.h); the fragment stage is Lambert's cosine
 // law with an ambient floor:
 //
-//   uniform vec3 diffuse; uniform float ambient;
-//   in vec3 n, e;  out vec4 colorOut;
+//   uniform float ambient;
+//   in vec3 n, e, diffuse;  out vec4 colorOut;   // diffuse: see surface.h
 //   void main() {
 //     vec3 l = normalize(vec3(m_view * -l_dir));
 //     vec3 nn = normalize(n);
@@ -18,7 +18,7 @@
 namespace xh {
 
 #define XH_DIFFUSE_PARAMS(X)                                                         \
-  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour (the seed's diffuse)") \
+  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour (the seed's diffuse), where the model has none") \
   X(f32, ambient, (0.15f), 0, 1, "light that reaches faces turned away from the light")
 
 struct Diffuse : SeedSurface {
@@ -32,7 +32,7 @@ struct Diffuse : SeedSurface {
     const tvec3<T> l(light());
     const tvec3<T> nn = normalize(in.n);
     const T i = max(dot(l, nn), T(0.0f));
-    const tvec3<T> c = tvec3<T>(diffuse) * (T(ambient) + T(1.0f - ambient) * i);
+    const tvec3<T> c = in.diffuse * (T(ambient) + T(1.0f - ambient) * i);
     out.color[0] = tvec4<T>(c, T(1.0f));
   }
 };

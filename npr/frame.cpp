@@ -83,6 +83,14 @@ bool FilterChain::has(const std::string& filter) const {
   return surface == filter || (filter == "outlines" && outlines) || contains(post, filter);
 }
 
+glm::vec3 FilterChain::surface_color() const {
+  if (surface == "diffuse") return diffuse.diffuse;
+  if (surface == "toon") return toon.diffuse;
+  if (surface == "rim") return rim.diffuse;
+  if (surface == "gooch") return gooch.diffuse;
+  return glm::vec3(1.0f);
+}
+
 std::vector<FilterChain::NamedParam> FilterChain::params() {
   std::vector<NamedParam> out;
   auto add = [&](const char* filter, std::vector<ParamRef> refs) {
@@ -153,10 +161,13 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
 
   std::vector<SurfaceAttribs<float>> verts(mesh.positions.size());
   const bool has_uvs = mesh.uvs.size() == mesh.positions.size();
+  const bool colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
+  const tvec3<float> constant_color(chain.surface_color());
   for (size_t i = 0; i < verts.size(); ++i) {
     verts[i].position = tvec3<float>(mesh.positions[i]);
     verts[i].normal = tvec3<float>(mesh.normals.size() == verts.size() ? mesh.normals[i] : glm::vec3(0, 0, 1));
     verts[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
+    verts[i].color = colored ? tvec3<float>(mesh.colors[i]) : constant_color;
   }
   const std::span<const SurfaceAttribs<float>> vspan(verts);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
@@ -174,7 +185,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   if (chain.outlines) {
     // Lines get no polygon offset in GL (§14.6.5): push the filled pass back instead.
     state.polygon_offset = true;
-    const glm::vec2 off = Outline::filled_pass_offset(chain.outline.line_width);
+    const glm::vec2 off = Outline::filled_pass_offset(chain.outline.width_for(sh));
     state.offset_factor = off.x;
     state.offset_units = off.y;
   }
@@ -212,7 +223,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     ls.depth_test = true;
     ls.depth_func = CompareFunc::lequal;
     ls.depth_write = false;
-    ls.line_width = chain.outline.line_width;
+    ls.line_width = chain.outline.width_for(sh);
     const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
     r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
     count();

@@ -54,12 +54,17 @@ struct FilterChain {
   // Frame-wide settings.
   glm::vec3 background{1.0f, 1.0f, 1.0f};
   glm::vec4 l_dir{-0.4f, -1.0f, -0.6f, 0.0f};  // the seed's light direction, world space
+  // Use the model's colours (Mesh::colors) where it has them; false: the surface filter's
+  // colour parameter everywhere.
+  bool model_colors = true;
 
   // "toon+outlines" -> a chain; throws xh::Error naming an unknown or doubled filter, or
   // two surface filters.
   static FilterChain parse(const std::string& names);
   std::string name() const;
   bool has(const std::string& filter) const;
+  // The surface filter's colour parameter (white for hatching, which draws ink on paper).
+  glm::vec3 surface_color() const;
 
   struct NamedParam {
     std::string filter;

@@ -2,8 +2,8 @@
 // Lighting Model for Automatic Technical Illustration", SIGGRAPH 1998): tone from cool to
 // warm across the surface instead of dark to light, plus a Blinn-Phong highlight.
 //
-//   uniform vec3 coolColor, warmColor, diffuse, specular; uniform float alpha, beta, shininess;
-//   in vec3 n, e;  out vec4 color;
+//   uniform vec3 coolColor, warmColor, specular; uniform float alpha, beta, shininess;
+//   in vec3 n, e, diffuse;  out vec4 color;   // diffuse (k_d): see surface.h
 //   void main() {
 //     vec3 nn = normalize(n), ee = normalize(e);
 //     vec3 l = normalize(vec3(m_view * -l_dir));
@@ -26,7 +26,7 @@
 namespace xh {
 
 #define XH_GOOCH_PARAMS(X)                                                    \
-  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "object colour (k_d)")       \
+  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "object colour (k_d), where the model has none")\
   X(color, coolColor, (0.0f, 0.0f, 0.8f), 0, 1, "cool tone (faces away from the light)") \
   X(color, warmColor, (0.4f, 0.4f, 0.0f), 0, 1, "warm tone (faces toward the light)")   \
   X(f32, alpha, (0.25f), 0, 1, "share of the object colour in the cool tone") \
@@ -46,11 +46,11 @@ struct Gooch : SeedSurface {
     const tvec3<T> ee = normalize(in.e);
     const tvec3<T> l(light());
     const T diff = dot(l, nn);
-    const glm::vec3 finalCool = coolColor + alpha * diffuse;
-    const glm::vec3 finalWarm = warmColor + beta * diffuse;
+    const tvec3<T> finalCool = tvec3<T>(coolColor) + in.diffuse * alpha;
+    const tvec3<T> finalWarm = tvec3<T>(warmColor) + in.diffuse * beta;
     const T lerp = (T(1.0f) + diff) / 2.0f;
     const tvec3<T> spec = seed_specular(l, ee, nn, diff, specular, shininess);
-    out.color[0] = tvec4<T>(tvec3<T>(finalWarm) * lerp + tvec3<T>(finalCool) * (T(1.0f) - lerp) + spec, T(1.0f));
+    out.color[0] = tvec4<T>(finalWarm * lerp + finalCool * (T(1.0f) - lerp) + spec, T(1.0f));
   }
 };
 

@@ -32,6 +32,7 @@ namespace xh {
 #define XH_OUTLINE_PARAMS(X)                                                             \
   X(color, line_color, (0.0f, 0.0f, 0.0f), 0, 1, "line colour")                           \
   X(f32, line_width, (2.0f), 0.5, 255, "line width in pixels (glLineWidth)")              \
+  X(i32, reference_height, (0), 0, 16384, "0: line_width is in pixels at any size; H: it is the width at an image H pixels tall, scaled with the image") \
   X(flag, borders, (true), 0, 1, "also draw edges with no neighbour (open rims)")         \
   X(flag, creases, (false), 0, 1, "also draw edges sharper than crease_angle")            \
   X(f32, crease_angle, (60.0f), 0, 180, "degrees between the two faces' normals for a crease")
@@ -42,10 +43,21 @@ struct Outline {
   glm::mat4 PVM{1.0f}, VM{1.0f};
   XH_PARAMS(XH_OUTLINE_PARAMS)
 
-  // The filled pass under the lines: glPolygonOffset(factor, units). Next to a silhouette
-  // the surface inside it is nearer than the edge by about its depth slope per pixel, and
-  // a line reaches width / 2 pixels inside, so the factor grows with the width.
-  static glm::vec2 filled_pass_offset(float line_width) { return glm::vec2(std::max(1.0f, line_width), 1.0f); }
+  // The filled pass under the lines: glPolygonOffset(factor, units). A line reaches
+  // width / 2 pixels inside the silhouette, where the surface is nearer than the edge.
+  // At a grazing silhouette the triangle next to the edge projects thinner than a pixel,
+  // so the pixel inside is covered by the next one in, nearer by more than one pixel of
+  // its own slope: factor 1 left gaps in 1-px silhouettes of a finely tessellated sphere
+  // and 2 did not; a factor above the width lets hidden lines show through nearby
+  // surfaces (test_filters.cpp, Outlines*, measures both).
+  static glm::vec2 filled_pass_offset(float line_width) { return glm::vec2(std::max(2.0f, line_width), 1.0f); }
+
+  // The glLineWidth of a frame `height` pixels tall: line_width, or with reference_height
+  // line_width scaled to the image, so a 1080p and a 4K render show the same drawing.
+  float width_for(int height) const {
+    if (reference_height == 0) return line_width;
+    return std::clamp(line_width * float(height) / float(reference_height), 0.5f, 255.0f);
+  }
 
   void set_transforms(const Transforms& t) {
     PVM = t.PVM;

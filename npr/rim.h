@@ -22,7 +22,7 @@ XH_INLINE T rim_light(const tvec3<T>& ee, const tvec3<T>& nn, float rimLight) {
 }
 
 #define XH_RIM_PARAMS(X)                                                                   \
-  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour")                         \
+  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour, where the model has none")\
   X(f32, ambient, (0.15f), 0, 1, "light that reaches faces turned away from the light")   \
   X(f32, rimLight, (0.6f), 0, 1, "rim threshold on 1 - dot(ee, nn): lower is a wider rim") \
   X(color, rimColor, (1.0f, 0.0f, 0.0f), 0, 1, "rim colour (red, as in the report's figure)")
@@ -40,7 +40,7 @@ struct Rim : SeedSurface {
     const tvec3<T> ee = normalize(in.e);
     const T i = max(dot(l, nn), T(0.0f));
     const T rim = rim_light(ee, nn, rimLight);
-    const tvec3<T> c = tvec3<T>(diffuse) * (T(ambient) + T(1.0f - ambient) * i) + tvec3<T>(rimColor) * rim;
+    const tvec3<T> c = in.diffuse * (T(ambient) + T(1.0f - ambient) * i) + tvec3<T>(rimColor) * rim;
     out.color[0] = tvec4<T>(c, T(1.0f));
   }
 };

@@ -2,11 +2,12 @@
 // hatching), and the light direction its fragment stages start from:
 //
 //   uniform mat4 PVM, VM; uniform mat3 m_normal; uniform mat4 m_view; uniform vec4 l_dir;
-//   in vec4 position; in vec3 normal;
-//   out vec3 n, e;
+//   in vec4 position; in vec3 normal; in vec3 color;
+//   out vec3 n, e, diffuse;
 //   void main() {
 //     n = normalize(m_normal * normal);   // eye-space normal
 //     e = -vec3(VM * position);           // towards the eye, in eye space
+//     diffuse = color;                    // the surface colour (attribs.h)
 //     gl_Position = PVM * position;
 //   }
 //   // fragment stage: vec3 l = normalize(vec3(m_view * -l_dir));
@@ -46,6 +47,7 @@ struct SeedSurface {
   template <class T> struct Varyings {
     tvec3<T> n;
     tvec3<T> e;
+    tvec3<T> diffuse;  // the seed's uniform diffuse, or the model's colour
   };
 
   // ---- vertex stage ----
@@ -54,6 +56,7 @@ struct SeedSurface {
     const tvec4<T> position(in.position, T(1.0f));
     out.n = normalize(m_normal * in.normal);
     out.e = -(VM * position).xyz();
+    out.diffuse = in.color;
     gl_Position = PVM * position;
   }
 };

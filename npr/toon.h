@@ -1,9 +1,9 @@
 // Toon shading (seed report §4): the diffuse term quantized into num_divisions bands,
 // Blinn-Phong specular where the light reaches, and the rim light (rim.h).
 //
-//   uniform vec3 diffuse, specular; uniform float shininess;
+//   uniform vec3 specular; uniform float shininess;
 //   uniform int num_divisions; uniform float rimLight; uniform vec3 rimColor;
-//   in vec3 n, e;  out vec4 color;
+//   in vec3 n, e, diffuse;  out vec4 color;   // diffuse: see surface.h
 //   void main() {
 //     vec3 nn = normalize(n), ee = normalize(e);
 //     vec3 l = normalize(vec3(m_view * -l_dir));
@@ -32,7 +32,7 @@
 namespace xh {
 
 #define XH_TOON_PARAMS(X)                                                                  \
-  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour (the seed's diffuse)")    \
+  X(color, diffuse, (0.85f, 0.55f, 0.25f), 0, 1, "surface colour (the seed's diffuse), where the model has none") \
   X(color, specular, (0.5f, 0.5f, 0.5f), 0, 1, "specular colour")                          \
   X(f32, shininess, (32.0f), 1, 1000, "Blinn-Phong exponent")                              \
   X(i32, num_divisions, (4), 1, 64, "number of diffuse bands")                             \
@@ -56,7 +56,7 @@ struct Toon : SeedSurface {
     const T rimLightIntensity = rim ? rim_light(ee, nn, rimLight) : T(0.0f);
     const float division = 1.0f / float(num_divisions);
     i = ceil((i + 0.00001f) * float(num_divisions)) * division;
-    out.color[0] = tvec4<T>(tvec3<T>(diffuse) * i + tvec3<T>(rimColor) * rimLightIntensity + spec, T(1.0f));
+    out.color[0] = tvec4<T>(in.diffuse * i + tvec3<T>(rimColor) * rimLightIntensity + spec, T(1.0f));
   }
 };
 

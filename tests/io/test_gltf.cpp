@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <array>
 #include <fstream>
+#include <set>
 
 #include "io/gltf.h"
 #include "io/teapot.h"
@@ -77,6 +79,40 @@ TEST(Gltf, BoxContainersGiveIdenticalMeshes) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("KHR_draco_mesh_compression"), std::string::npos) << e.what();
   }
+}
+
+// Colours: COLOR_0 (normalized or float) times the base colour factor, per vertex, encoded
+// to sRGB as the filters' colour parameters are; a mesh without either has none.
+TEST(Gltf, VertexColoursAndBaseColourReachTheMesh) {
+  REQUIRE_SHARED();
+  const Mesh m = load_gltf((kShared / "models/BoxVertexColors/glTF-Binary/BoxVertexColors.glb").string()).merged();
+  ASSERT_EQ(m.colors.size(), m.positions.size());
+  std::set<std::array<float, 3>> distinct;
+  for (const glm::vec3& c : m.colors) {
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(c[k] >= 0.0f && c[k] <= 1.0f);
+    distinct.insert({c.r, c.g, c.b});
+  }
+  EXPECT_GT(distinct.size(), 4u);
+  EXPECT_TRUE(load_gltf((kShared / "models/Box/glTF/Box.gltf").string()).merged().colors.size() == 24u)
+      << "Box's material has a base colour factor";
+  EXPECT_TRUE(load_gltf((kShared / "models/Triangle/glTF/Triangle.gltf").string()).merged().colors.empty());
+}
+
+TEST(Gltf, BaseColourIsEncodedToSrgb) {
+  const fs::path dir = fs::temp_directory_path() / "crosshatch_gltf_colour";
+  fs::create_directories(dir);
+  const char* json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+    "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.2140411,1.0,1.0]}}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0}]}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+    "bufferViews":[{"buffer":0,"byteLength":36}],
+    "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})";
+  std::ofstream(dir / "colour.gltf") << json;
+  const Mesh m = load_gltf((dir / "colour.gltf").string()).merged();
+  ASSERT_EQ(m.colors.size(), 3u);
+  EXPECT_NEAR(m.colors[0].r, 0.7353569f, 1e-5f);  // sRGB of linear 0.5
+  EXPECT_NEAR(m.colors[0].g, 0.5f, 1e-4f);
+  EXPECT_NEAR(m.colors[0].b, 1.0f, 1e-6f);
 }
 
 TEST(Gltf, NegativeScaleKeepsFrontFaces) {

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/gltf.h"
 #include "io/teapot.h"
 #include "npr/frame.h"
 #include "npr/tonal_art_map.h"
@@ -18,7 +19,7 @@
 namespace xh {
 namespace {
 
-// A UV sphere of radius 1 with exact normals.
+// A UV sphere of radius 1 with exact normals (no zero-area triangles at the poles).
 Mesh sphere(int nu = 96, int nv = 48) {
   Mesh m;
   for (int j = 0; j <= nv; ++j)
@@ -32,7 +33,8 @@ Mesh sphere(int nu = 96, int nv = 48) {
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const uint32_t a = uint32_t(j * (nu + 1) + i), b = a + 1, c = a + uint32_t(nu + 1), d = c + 1;
-      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+      if (j > 0) m.indices.insert(m.indices.end(), {a, c, b});
+      if (j < nv - 1) m.indices.insert(m.indices.end(), {b, c, d});
     }
   return m;
 }
@@ -197,6 +199,138 @@ TEST(Filters, HatchingToneIsMonotonicInIntensityAtEveryLevel) {
   }
 }
 
+// A mesh made of several: indices rebased.
+Mesh join(const std::vector<std::pair<Mesh, glm::mat4>>& parts) {
+  Mesh m;
+  for (const auto& [part, xf] : parts) {
+    const uint32_t base = uint32_t(m.positions.size());
+    for (size_t i = 0; i < part.positions.size(); ++i) {
+      m.positions.push_back(glm::vec3(xf * glm::vec4(part.positions[i], 1.0f)));
+      m.normals.push_back(glm::normalize(glm::mat3(xf) * part.normals[i]));
+      m.uvs.push_back(part.uvs[i]);
+    }
+    for (uint32_t i : part.indices) m.indices.push_back(base + i);
+  }
+  return m;
+}
+
+// The radius in pixels of the true silhouette of a unit sphere at the origin seen from
+// distance d on the axis: the cone of half-angle asin(1/d), through the projection.
+double sphere_silhouette_radius(double d, double fov_y_degrees, int height) {
+  const double half = std::asin(1.0 / d);
+  return std::tan(half) / std::tan(fov_y_degrees * 3.14159265358979 / 360.0) * height * 0.5;
+}
+
+constexpr uint32_t kInk = 0xFF000000u;  // the outline's default colour, opaque black
+
+// Outlines: on a sphere every line pixel lies within 1 px of the true silhouette (width 1),
+// or within width / 2 + 0.5 px for wider lines; none falls inside; and the silhouette is
+// complete: no gap around the circle. The sphere is fine enough (128 x 64) that its
+// polygon is within 0.1 px of the circle at this size.
+TEST(Filters, OutlinesLieOnTheSilhouetteOfASphere) {
+  const Mesh m = sphere(128, 64);
+  const int W = 240, H = 240;
+  const FrameScene scene = front_view(m);
+  const double R = sphere_silhouette_radius(4.0, scene.camera.fov_y_degrees, H);
+  for (double width : {1.0, 3.0}) {
+    FilterChain c = FilterChain::parse("diffuse+outlines");
+    c.set("outlines.line_width=" + std::to_string(width));
+    Renderer r(2);
+    FrameStats st;
+    const Texture img = render_frame(r, scene, c, W, H, &st);
+    const double bound = width <= 1.0 ? 1.0 : width / 2.0 + 0.5;
+    int ink = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if (px(img, x, y) != kInk) continue;
+        ++ink;
+        const double d = std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0);
+        EXPECT_LE(std::abs(d - R), bound) << "width " << width << ": line pixel " << x << "," << y << " is "
+                                          << d - R << " px from the silhouette";
+      }
+    // About the circumference times the width: the lines are there and not doubled.
+    EXPECT_GT(ink, int(2.0 * 3.14159 * R * width * 0.7)) << "width " << width;
+    EXPECT_LT(ink, int(2.0 * 3.14159 * R * (width + 1.0) * 1.3)) << "width " << width;
+    // Complete: the pixel on the circle at every half degree has ink within one pixel.
+    for (int k = 0; k < 720; ++k) {
+      const double a = k * 3.14159265358979 / 360.0;
+      const int cx = int(std::floor(W / 2.0 + R * std::cos(a))), cy = int(std::floor(H / 2.0 + R * std::sin(a)));
+      bool found = false;
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dx = -1; dx <= 1 && !found; ++dx) found = px(img, cx + dx, cy + dy) == kInk;
+      EXPECT_TRUE(found) << "width " << width << ": no line at " << k / 2.0 << " degrees";
+    }
+  }
+}
+
+// Hidden silhouettes are not drawn: a small sphere partly behind a big one emits its whole
+// silhouette from the geometry stage, but only the part outside the big sphere's disk
+// passes the depth test; inside the big disk there is no ink.
+TEST(Filters, OutlinesHiddenByNearerSurfacesAreNotDrawn) {
+  const Mesh big = sphere(128, 64), small = sphere(64, 32);
+  const glm::mat4 behind = glm::scale(glm::translate(glm::mat4(1.0f), glm::vec3(1.4f, 0.0f, -1.6f)), glm::vec3(0.5f));
+  const Mesh both = join({{big, glm::mat4(1.0f)}, {small, behind}});
+  const int W = 240, H = 240;
+  FrameScene scene = front_view(both);
+  const double R = sphere_silhouette_radius(4.0, scene.camera.fov_y_degrees, H);
+  FilterChain c = FilterChain::parse("diffuse+outlines");
+  c.set("outlines.line_width=1");
+  Renderer r(2);
+  FrameStats alone_st, both_st;
+  FrameScene alone = front_view(big);
+  render_frame(r, alone, c, W, H, &alone_st);
+  const Texture img = render_frame(r, scene, c, W, H, &both_st);
+  EXPECT_GT(both_st.lines, alone_st.lines + 60) << "the small sphere's silhouette reaches the geometry stage";
+  int outside = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (px(img, x, y) != kInk) continue;
+      const double d = std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0);
+      EXPECT_GE(d, R - 1.0) << "hidden line drawn at " << x << "," << y;
+      if (d > R + 2.0) ++outside;
+    }
+  EXPECT_GT(outside, 40) << "the visible part of the small sphere's silhouette is drawn";
+}
+
+// Width in pixels, or scaled with the image: reference_height=240 gives the same
+// drawing at 240 and 480 rows (twice the ink area at twice the size in each direction
+// means 4x at twice the width), while plain line_width keeps 1 px lines.
+TEST(Filters, OutlineWidthScalesWithTheImageOnRequest) {
+  const Mesh m = sphere(128, 64);
+  auto ink = [&](int size, const char* set) {
+    FilterChain c = FilterChain::parse("diffuse+outlines");
+    c.set("outlines.line_width=2");
+    if (set) c.set(set);
+    Renderer r(2);
+    const Texture img = render_frame(r, front_view(m), c, size, size);
+    int n = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) n += px(img, x, y) == kInk;
+    return n;
+  };
+  const double fixed = double(ink(480, nullptr)) / ink(240, nullptr);
+  const double scaled = double(ink(480, "outlines.reference_height=240")) / ink(240, "outlines.reference_height=240");
+  EXPECT_NEAR(fixed, 2.0, 0.25);   // circumference doubles, width stays
+  EXPECT_NEAR(scaled, 4.0, 0.5);   // and the width doubles too
+}
+
+// A model's colours (glTF base colour, COLOR_0) replace the filter's colour parameter,
+// unless the frame is told to ignore them.
+TEST(Filters, ModelColoursReplaceTheColourParameter) {
+  Mesh m = sphere(48, 24);
+  m.colors.assign(m.positions.size(), glm::vec3(0.0f, 1.0f, 0.0f));
+  for (const char* name : {"diffuse", "toon", "rim", "gooch"}) {
+    FilterChain c = FilterChain::parse(name);
+    c.set(std::string(name) + ".diffuse=1,0,0");
+    Renderer r(2);
+    const glm::vec4 coloured = render_frame(r, front_view(m), c, 64, 64).read(36, 28);
+    c.model_colors = false;
+    const glm::vec4 plain = render_frame(r, front_view(m), c, 64, 64).read(36, 28);
+    EXPECT_GT(coloured.g, coloured.r) << name;
+    EXPECT_GT(plain.r, plain.g) << name;
+  }
+}
+
 // Parameters: names, types and ranges are checked with one clear message.
 TEST(Filters, ParametersParseAndRefuse) {
   FilterChain c = FilterChain::parse("toon+outlines+sobel");
@@ -254,12 +388,28 @@ TEST(Filters, EveryFilterIsDeterministicAcrossThreads) {
   }
 }
 
-// Golden images by hash (the pipeline is exact): every filter on the teapot, 320x240.
-// Regenerate after an intended change with CROSSHATCH_UPDATE_GOLDEN=1 (it rewrites
-// tests/npr/golden_teapot.txt; review the images with `crosshatch render --all`).
-TEST(Filters, GoldenHashesOnTheTeapot) {
-  const std::string path = std::string(CROSSHATCH_SOURCE_DIR) + "/tests/npr/golden_teapot.txt";
-  const Mesh m = make_teapot();
+// Golden images by hash (the pipeline is exact): every filter on the teapot and on two
+// shared models (Suzanne: creases and smooth areas; the Duck: an organic mesh with
+// uvs), 320x240. The hashes are in tests/npr/golden.txt as
+// "SCENE/CHAIN HASH". Regenerate after an intended change with
+//   CROSSHATCH_UPDATE_GOLDEN=1 build/tests/crosshatch_tests --gtest_filter='Filters.Golden*'
+// (each test rewrites its own lines); review the images with `crosshatch render --all`.
+const std::string kGoldenPath = std::string(CROSSHATCH_SOURCE_DIR) + "/tests/npr/golden.txt";
+
+std::map<std::string, std::string> read_golden() {
+  std::map<std::string, std::string> want;
+  std::ifstream in(kGoldenPath);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string k, v;
+    ls >> k >> v;
+    want[k] = v;
+  }
+  return want;
+}
+
+void check_golden(const std::string& scene_name, const Mesh& m) {
   FrameScene s;
   s.mesh = &m;
   s.camera = orbit_camera(m, 320.0f / 240.0f);
@@ -269,26 +419,42 @@ TEST(Filters, GoldenHashesOnTheTeapot) {
     FilterChain c = chain_for(name);
     char hex[17];
     std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(fnv1a(render_frame(r, s, c, 320, 240))));
-    got[name] = hex;
+    got[scene_name + "/" + name] = hex;
   }
+  std::map<std::string, std::string> want = read_golden();
   if (std::getenv("CROSSHATCH_UPDATE_GOLDEN")) {
-    std::ofstream out(path);
-    out << "# FNV-1a of the RGBA8 bytes of each filter on the teapot, 320x240 (test_filters.cpp)\n";
-    for (const auto& [k, v] : got) out << k << " " << v << "\n";
-    GTEST_SKIP() << "rewrote " << path;
+    for (auto it = want.begin(); it != want.end();) it = it->first.rfind(scene_name + "/", 0) == 0 ? want.erase(it) : std::next(it);
+    want.insert(got.begin(), got.end());
+    std::ofstream out(kGoldenPath);
+    out << "# FNV-1a of the RGBA8 bytes of each filter on each scene, 320x240 (test_filters.cpp)\n";
+    for (const auto& [k, v] : want) out << k << " " << v << "\n";
+    GTEST_SKIP() << "rewrote the " << scene_name << " lines of " << kGoldenPath;
   }
-  std::ifstream in(path);
-  ASSERT_TRUE(in) << "missing " << path << " (run with CROSSHATCH_UPDATE_GOLDEN=1 to create it)";
-  std::map<std::string, std::string> want;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::string k, v;
-    ls >> k >> v;
-    want[k] = v;
-  }
+  ASSERT_FALSE(want.empty()) << "missing " << kGoldenPath << " (run with CROSSHATCH_UPDATE_GOLDEN=1 to create it)";
   for (const auto& [k, v] : got) EXPECT_EQ(v, want[k]) << k;
-  EXPECT_EQ(want.size(), got.size());
+}
+
+TEST(Filters, GoldenHashesOnTheTeapot) { check_golden("teapot", make_teapot()); }
+
+const std::string kSharedModels = std::string(CROSSHATCH_SOURCE_DIR) + "/../shared/models/";
+
+Mesh shared_model(const std::string& rel) {
+  Mesh m = load_gltf(kSharedModels + rel).merged();
+  if (m.normals.empty()) generate_smooth_normals(m);
+  return m;
+}
+
+#define REQUIRE_SHARED_MODEL(rel)                                                          \
+  if (!std::ifstream(kSharedModels + rel)) GTEST_SKIP() << "needs " << kSharedModels << rel << " (not in a user's clone)"
+
+TEST(Filters, GoldenHashesOnSuzanne) {
+  REQUIRE_SHARED_MODEL("Suzanne/glTF/Suzanne.gltf");
+  check_golden("Suzanne", shared_model("Suzanne/glTF/Suzanne.gltf"));
+}
+
+TEST(Filters, GoldenHashesOnTheDuck) {
+  REQUIRE_SHARED_MODEL("Duck/glTF/Duck.gltf");
+  check_golden("Duck", shared_model("Duck/glTF/Duck.gltf"));
 }
 
 }  // namespace
