@@ -169,9 +169,10 @@ int render(RenderOptions& o) {
   scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
 
   std::vector<xh::Texture> images;
+  xh::FrameCache cache;  // targets reused from one chain to the next
   for (xh::FilterChain& c : chains) {
     xh::FrameStats st;
-    images.push_back(xh::render_frame(renderer, scene, c, w, h, &st));
+    images.push_back(xh::render_frame(renderer, scene, c, w, h, &st, &cache));
     const std::string out = o.all ? (std::filesystem::path(o.output) / (c.name() + ".png")).string() : o.output;
     xh::write_image(images.back(), out);
     std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %llu lines, %llu fragments, %d passes, %d threads, %s path -> %s\n",

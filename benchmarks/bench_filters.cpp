@@ -1,6 +1,6 @@
 // Frame time per filter (issue 6): every filter chain on the built-in teapot (9216
-// triangles) at 512x512 and 1920x1080, 1 and 2 threads, through render_frame (every pass,
-// targets allocated per frame as the CLI does). Run: build/benchmarks/bench_filters
+// triangles) at 512x512 and 1920x1080, 1 and 2 threads, through render_frame (every pass),
+// with the frame's buffers kept between frames. Run: build/benchmarks/bench_filters
 // Mesa llvmpipe anchors (2 threads, 6k-triangle torus, 1920x1080, issue 10): toon 8.0 ms,
 // toon + silhouettes 8.4 ms, Sobel 10.4 ms, toon + silhouettes + Sobel 21 ms.
 #include <benchmark/benchmark.h>
@@ -22,8 +22,14 @@ void BM_Filter(benchmark::State& st) {
   scene.camera = xh::orbit_camera(teapot, float(w) / float(h));
   xh::Renderer r(threads);
   xh::FilterChain chain = xh::FilterChain::parse(name);
-  xh::render_frame(r, scene, chain, w, h);  // warm: tonal art map, pool
-  for (auto _ : st) benchmark::DoNotOptimize(xh::render_frame(r, scene, chain, w, h));
+  // Buffers kept between frames, as a GL application keeps its FBOs (frame.h, FrameCache).
+  xh::FrameCache cache;
+  cache.recycle(xh::render_frame(r, scene, chain, w, h, nullptr, &cache));  // warm: tonal art map, pool
+  for (auto _ : st) {
+    xh::Texture image = xh::render_frame(r, scene, chain, w, h, nullptr, &cache);
+    benchmark::DoNotOptimize(image.data());
+    cache.recycle(std::move(image));
+  }
   st.SetLabel(name);
 }
 

@@ -146,8 +146,29 @@ Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation,
   return cam;
 }
 
-Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats) {
+Texture FrameCache::take(Format format, int width, int height) {
+  for (size_t i = free_.size(); i-- > 0;) {
+    if (free_[i].format() == format && free_[i].width() == width && free_[i].height() == height) {
+      Texture t = std::move(free_[i]);
+      free_.erase(free_.begin() + std::ptrdiff_t(i));
+      return t;
+    }
+  }
+  return Texture(format, width, height);
+}
+
+void FrameCache::recycle(Texture&& t) {
+  if (t.empty()) return;
+  constexpr size_t kKept = 8;  // a frame's targets: colour, depth, G-buffer, post passes
+  if (free_.size() == kKept) free_.erase(free_.begin());
+  free_.push_back(std::move(t));
+}
+
+Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats,
+                     FrameCache* cache) {
   if (!scene.mesh || scene.mesh->indices.empty()) throw Error("render: the scene has no triangles to draw");
+  FrameCache local;
+  FrameCache& fc = cache ? *cache : local;
   const Mesh& mesh = *scene.mesh;
   FrameStats st;
   const auto pixelation_it = std::find(chain.post.begin(), chain.post.end(), "pixelation");
@@ -159,7 +180,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   Transforms tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
   if (anchored) tf.PVM = pixelation_snap_matrix(tf.PVM, sw, sh) * tf.PVM;
 
-  std::vector<SurfaceAttribs<float>> verts(mesh.positions.size());
+  std::vector<SurfaceAttribs<float>>& verts = fc.verts_;
+  verts.resize(mesh.positions.size());
   const bool has_uvs = mesh.uvs.size() == mesh.positions.size();
   const bool colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
   const tvec3<float> constant_color(chain.surface_color());
@@ -172,7 +194,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   const std::span<const SurfaceAttribs<float>> vspan(verts);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
 
-  Texture color(Format::rgba8, sw, sh), depth(Format::depth32f, sw, sh);
+  Texture color = fc.take(Format::rgba8, sw, sh), depth = fc.take(Format::depth32f, sw, sh);
   r.clear(color, glm::vec4(chain.background, 1.0f));
   r.clear_depth(depth, 1.0f);
   Framebuffer fb;
@@ -215,8 +237,12 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
 
   // ---- 2. outlines ----
   if (chain.outlines) {
-    std::vector<uint32_t> adj;
-    build_adjacency(mesh.indices, mesh.positions, adj);
+    std::vector<uint32_t>& adj = fc.adjacency_;
+    if (fc.adjacency_of_indices_ != mesh.indices || fc.adjacency_of_positions_ != mesh.positions) {
+      build_adjacency(mesh.indices, mesh.positions, adj);
+      fc.adjacency_of_indices_ = mesh.indices;
+      fc.adjacency_of_positions_ = mesh.positions;
+    }
     chain.outline.set_transforms(tf);
     DrawState ls;
     ls.viewport = state.viewport;
@@ -234,8 +260,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   Texture gbuf, gdepth;
   const bool needs_gbuffer = chain.has("sobel") && chain.sobel.source != 0;
   if (needs_gbuffer) {
-    gbuf = Texture(Format::rgba32f, sw, sh);
-    gdepth = Texture(Format::depth32f, sw, sh);
+    gbuf = fc.take(Format::rgba32f, sw, sh);
+    gdepth = fc.take(Format::depth32f, sw, sh);
     GBuffer g;
     g.set_transforms(tf);
     g.depth_scale = 1.0f / bounding_sphere(mesh).second;
@@ -261,7 +287,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     DrawState sobel_state;
     sobel_state.viewport = {0, 0, pw, ph};
     if (p == "sobel") {
-      Texture out(Format::rgba8, pw, ph);
+      Texture out = fc.take(Format::rgba8, pw, ph);
       const MipTexture gview = needs_gbuffer ? MipTexture::view(gbuf) : MipTexture();
       chain.sobel.image = Sampler2D{&image, {}};
       chain.sobel.gbuffer = Sampler2D{needs_gbuffer ? &gview : nullptr, {}};
@@ -270,9 +296,10 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       pfb.color[0] = &out;
       r.post(sobel_state, pfb, chain.sobel);
       count();
+      fc.recycle(std::move(current));
       current = std::move(out);
     } else {  // pixelation
-      Texture out(Format::rgba8, w, h);
+      Texture out = fc.take(Format::rgba8, w, h);
       DrawState up;
       up.viewport = {0, 0, w, h};
       PixelationUpscale upscale;
@@ -284,7 +311,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
         means_view = MipTexture::view(current);
         up.textures = {&current};
       } else {
-        means = Texture(Format::rgba8, (pw + ps - 1) / ps, (ph + ps - 1) / ps);
+        means = fc.take(Format::rgba8, (pw + ps - 1) / ps, (ph + ps - 1) / ps);
         PixelationMean mean;
         mean.image = Sampler2D{&image, {}};
         mean.pixelSize = ps;
@@ -303,6 +330,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       ufb.color[0] = &out;
       r.post(up, ufb, upscale);
       count();
+      fc.recycle(std::move(means));
+      fc.recycle(std::move(current));
       current = std::move(out);
     }
   }
@@ -310,6 +339,9 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     throw Error("render: internal: the frame ended at " + std::to_string(current.width()) + "x" +
                 std::to_string(current.height()));
   }
+  fc.recycle(std::move(depth));
+  fc.recycle(std::move(gbuf));
+  fc.recycle(std::move(gdepth));
   if (stats) *stats = st;
   return current;
 }

@@ -89,10 +89,33 @@ struct FrameStats {
   int passes = 0;
 };
 
+// What a frame allocates, kept for the next one: render targets, the vertex buffer, and
+// the adjacency index buffer of the last mesh (rebuilt only when the mesh changes), as a
+// GL application keeps its FBOs and buffers between frames. Allocating the 1080p targets
+// anew each frame cost more than drawing them on a 2-core VM: the fresh pages fault in,
+// and freeing them unmaps them, which with two threads means TLB shootdowns (a toon frame
+// took 47 ms instead of 3.7).
+class FrameCache {
+ public:
+  // A texture of that format and size: a kept one if there is one (its texels are left
+  // as they were: every pass clears or overwrites its targets), else a new one.
+  Texture take(Format format, int width, int height);
+  // Keeps t for a later take (the few most recent only).
+  void recycle(Texture&& t);
+
+ private:
+  friend Texture render_frame(Renderer&, const FrameScene&, FilterChain&, int, int, FrameStats*, FrameCache*);
+  std::vector<Texture> free_;
+  std::vector<SurfaceAttribs<float>> verts_;
+  std::vector<uint32_t> adjacency_, adjacency_of_indices_;
+  std::vector<glm::vec3> adjacency_of_positions_;
+};
+
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
-// any thread count.
+// any thread count. With a cache, buffers are reused between frames; give the image back
+// with cache->recycle when done with it.
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h,
-                     FrameStats* stats = nullptr);
+                     FrameStats* stats = nullptr, FrameCache* cache = nullptr);
 
 // A camera that frames the mesh's bounding sphere, from `azimuth` and `elevation` degrees
 // (0, 0: looking down -z; positive elevation from above) at `distance` radii (0: fit the

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -41,6 +42,21 @@ class Texture {
   Texture() = default;
   // Throws xh::Error for a zero or negative size, a side over kMaxTextureSize.
   Texture(Format format, int width, int height);
+  Texture(const Texture&) = default;
+  Texture& operator=(const Texture&) = default;
+  // A moved-from texture is empty (0 x 0), not a size without storage.
+  Texture(Texture&& o) noexcept { *this = std::move(o); }
+  Texture& operator=(Texture&& o) noexcept {
+    if (this == &o) return *this;
+    format_ = o.format_;
+    width_ = std::exchange(o.width_, 0);
+    height_ = std::exchange(o.height_, 0);
+    pitch_ = std::exchange(o.pitch_, 0);
+    rows_ = std::exchange(o.rows_, 0);
+    data_ = std::move(o.data_);
+    o.data_.clear();
+    return *this;
+  }
 
   Format format() const { return format_; }
   int width() const { return width_; }

@@ -388,6 +388,26 @@ TEST(Filters, EveryFilterIsDeterministicAcrossThreads) {
   }
 }
 
+// A FrameCache hands back targets holding the last frame's texels: every chain, in turn
+// through one cache (twice round, at two sizes), gives the bytes of a fresh frame.
+TEST(Filters, CachedBuffersGiveTheSameBytesAsFreshOnes) {
+  const Mesh m = make_teapot(6), other = sphere(32, 16);
+  FrameCache cache;
+  Renderer r(2);
+  for (int round = 0; round < 2; ++round)
+    for (const std::string& name : every_chain())
+      for (auto [mesh, w] : {std::pair{&m, 160}, std::pair{&other, 96}, std::pair{&m, 96}}) {
+        FrameScene s;
+        s.mesh = mesh;
+        s.camera = orbit_camera(*mesh, float(w) / 120.0f);
+        FilterChain a = chain_for(name), b = chain_for(name);
+        const uint64_t fresh = fnv1a(render_frame(r, s, a, w, 120));
+        Texture cached = render_frame(r, s, b, w, 120, nullptr, &cache);
+        EXPECT_EQ(fnv1a(cached), fresh) << name << " round " << round << " width " << w;
+        cache.recycle(std::move(cached));
+      }
+}
+
 // Golden images by hash (the pipeline is exact): every filter on the teapot and on two
 // shared models (Suzanne: creases and smooth areas; the Duck: an organic mesh with
 // uvs), 320x240. The hashes are in tests/npr/golden.txt as
