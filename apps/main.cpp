@@ -10,8 +10,11 @@
 // extension picks its format (.png, .exr, .ppm, ...). With --all, -o names a folder that
 // gets one image per filter and contact_sheet.png.
 //
-// Errors (bad options, bad values, failed writes) print one line, "crosshatch: what",
-// and exit with status 2 (usage) or 1 (everything else); no partial output is left.
+//   crosshatch info SCENE [--gltf-scene N|NAME]
+//
+// Exit status: 0 done; 1 a bad scene, value or failed write (one line, "crosshatch:
+// what", on stderr; no partial output is left); 2 a bad command line (unknown option,
+// missing argument).
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -44,6 +47,11 @@ struct RenderOptions {
   std::string background = "1,1,1";
   bool all = false;
   bool no_model_colors = false;
+  std::string camera = "auto";
+  std::string gltf_scene;
+  std::string normals = "auto";
+  float crease_angle = 60.0f;
+  bool orbit_given = false;
   std::string output = "crosshatch.png";
 };
 
@@ -70,33 +78,53 @@ void parse_size(const std::string& s, int& w, int& h) {
   }
 }
 
-// The scene as one mesh in world space.
-xh::Mesh load_scene(const std::string& scene) {
-  if (scene == "teapot") return xh::make_teapot();
-  if (scene.rfind("teapot:", 0) == 0) {
+struct LoadedScene {
+  xh::Mesh mesh;
+  std::vector<xh::GltfCamera> cameras;  // the glTF file's, in node order
+};
+
+bool is_gltf(const std::string& scene) {
+  const auto dot = scene.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : scene.substr(dot);
+  return ext == ".gltf" || ext == ".glb";
+}
+
+// The scene as one mesh in world space, with the glTF file's cameras. normals: auto (the
+// file's, generated with the crease angle where it has none), smooth, flat or crease
+// (generated with the crease angle even where the file has normals).
+LoadedScene load_scene(const std::string& scene, const std::string& gltf_scene, const std::string& normals,
+                       float crease_angle) {
+  LoadedScene out;
+  xh::Mesh& m = out.mesh;
+  if (!gltf_scene.empty() && !is_gltf(scene)) throw xh::Error("--gltf-scene '" + gltf_scene + "' needs a .gltf/.glb scene");
+  if (scene == "teapot") {
+    m = xh::make_teapot();
+  } else if (scene.rfind("teapot:", 0) == 0) {
     char extra = 0;
     int n = 0;
     if (std::sscanf(scene.c_str() + 7, "%d%c", &n, &extra) != 1) {
       throw xh::Error("--scene '" + scene + "': expected teapot:N (subdivisions per patch)");
     }
-    return xh::make_teapot(n);
-  }
-  if (scene.rfind("torus:", 0) == 0) {
+    m = xh::make_teapot(n);
+  } else if (scene.rfind("torus:", 0) == 0) {
     int nu = 0, nv = 0;
     xh::parse_torus_size(scene.substr(6), nu, nv);
-    return xh::make_torus(nu, nv);
-  }
-  const auto dot = scene.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : scene.substr(dot);
-  if (ext != ".gltf" && ext != ".glb") {
+    m = xh::make_torus(nu, nv);
+  } else if (is_gltf(scene)) {
+    xh::GltfOptions options;
+    options.scene = gltf_scene;
+    const xh::GltfScene g = xh::load_gltf(scene, {}, options);
+    for (const std::string& w : g.warnings) std::fprintf(stderr, "crosshatch: warning: %s: %s\n", scene.c_str(), w.c_str());
+    out.cameras = g.cameras;
+    m = g.merged();
+  } else {
     throw xh::Error("--scene '" + scene + "': expected teapot, teapot:N, torus:NUxNV or a .gltf/.glb file");
   }
-  const xh::GltfScene g = xh::load_gltf(scene);
-  for (const std::string& w : g.warnings) std::fprintf(stderr, "crosshatch: warning: %s: %s\n", scene.c_str(), w.c_str());
-  xh::Mesh m = g.merged();
   if (m.indices.empty()) throw xh::Error(scene + ": the scene has no triangles to draw");
-  if (m.normals.empty()) xh::generate_smooth_normals(m);
-  return m;
+  if (normals == "smooth") xh::generate_normals(m, 180.0f);
+  else if (normals == "flat") xh::generate_normals(m, 0.0f);
+  else if (normals == "crease" || m.normals.empty()) xh::generate_normals(m, crease_angle);
+  return out;
 }
 
 // Every filter with its parameters, defaults and ranges (render --help).
@@ -155,8 +183,26 @@ int render(RenderOptions& o) {
     throw xh::Error("-o '" + o.output + "': unknown image extension (use .png, .exr, .tif, .jpg or .ppm)");
   }
 
+  if (o.normals != "auto" && o.normals != "smooth" && o.normals != "flat" && o.normals != "crease") {
+    throw xh::Error("--normals '" + o.normals + "': expected auto, smooth, flat or crease");
+  }
+  if (!(o.crease_angle >= 0.0f && o.crease_angle <= 180.0f)) throw xh::Error("--crease-angle " + std::to_string(o.crease_angle) + " is outside [0, 180] degrees");
+  int camera_index = -1;  // a glTF camera, or -1: orbit
+  const bool orbit = o.camera == "orbit" || (o.camera == "auto" && o.orbit_given);
+  if (o.camera != "auto" && o.camera != "orbit") {
+    if (o.camera.empty() || o.camera.size() > 6 || o.camera.find_first_not_of("0123456789") != std::string::npos) {
+      throw xh::Error("--camera '" + o.camera + "': expected auto, orbit or a glTF camera number");
+    }
+    camera_index = std::stoi(o.camera);
+  }
+
   const bool torus = o.scene.rfind("torus:", 0) == 0;
-  const xh::Mesh mesh = load_scene(o.scene);
+  const LoadedScene loaded = load_scene(o.scene, o.gltf_scene, o.normals, o.crease_angle);
+  const xh::Mesh& mesh = loaded.mesh;
+  if (camera_index >= int(loaded.cameras.size())) {
+    throw xh::Error("--camera " + o.camera + ": the scene has " + std::to_string(loaded.cameras.size()) + " cameras");
+  }
+  if (o.camera == "auto" && !orbit && !loaded.cameras.empty()) camera_index = 0;
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
 
@@ -164,7 +210,9 @@ int render(RenderOptions& o) {
   scene.mesh = &mesh;
   // The benchmark torus keeps the benchmark's camera and model matrix (issue 10).
   const float aspect = float(w) / float(h);
-  scene.camera = torus ? xh::Camera{} : xh::orbit_camera(mesh, aspect, o.azimuth, o.elevation, o.distance, o.fov);
+  scene.camera = torus ? xh::Camera{}
+                 : camera_index >= 0 ? xh::gltf_camera(loaded.cameras[size_t(camera_index)], mesh)
+                                     : xh::orbit_camera(mesh, aspect, o.azimuth, o.elevation, o.distance, o.fov);
   scene.model = torus ? glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0)) : glm::mat4(1.0f);
   scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
 
@@ -189,6 +237,71 @@ int render(RenderOptions& o) {
   return 0;
 }
 
+// crosshatch info SCENE: what the loader made of a scene.
+int info(const std::string& scene, const std::string& gltf_scene) {
+  auto vec = [](const glm::vec3& v) {
+    char b[96];
+    std::snprintf(b, sizeof(b), "(%g, %g, %g)", double(v.x), double(v.y), double(v.z));
+    return std::string(b);
+  };
+  if (!is_gltf(scene)) {
+    const LoadedScene l = load_scene(scene, gltf_scene, "auto", 60.0f);
+    glm::vec3 lo = l.mesh.positions[0], hi = lo;
+    for (const glm::vec3& p : l.mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    std::printf("%s: built-in\n  %zu triangles, %zu vertices, normals, %s\n  bounds %s to %s\n", scene.c_str(),
+                l.mesh.triangle_count(), l.mesh.positions.size(), l.mesh.uvs.empty() ? "no uvs" : "uvs", vec(lo).c_str(),
+                vec(hi).c_str());
+    return 0;
+  }
+  xh::GltfOptions options;
+  options.scene = gltf_scene;
+  const xh::GltfScene g = xh::load_gltf(scene, {}, options);
+  std::printf("%s\n", scene.c_str());
+  std::printf("  scenes: %zu", g.scene_names.size());
+  for (size_t i = 0; i < g.scene_names.size(); ++i) {
+    std::printf("%s %zu%s%s%s", i ? "," : "", i, g.scene_names[i].empty() ? "" : (" '" + g.scene_names[i] + "'").c_str(),
+                int(i) == g.scene_index ? " (loaded)" : "", "");
+  }
+  std::printf("\n  primitives: %zu, triangles: %zu\n", g.primitives.size(), g.triangle_count());
+  for (const xh::ScenePrimitive& p : g.primitives) {
+    std::printf("    mesh %d primitive %d (node %d): %zu triangles, %zu vertices, %s normals, %s, %s, material %d\n", p.mesh_index,
+                p.primitive_index, p.node_index, p.mesh.triangle_count(), p.mesh.positions.size(), p.has_normals ? "file" : "generated",
+                p.mesh.uvs.empty() ? "no uvs" : "uvs", p.color0.empty() ? "no COLOR_0" : "COLOR_0", p.material);
+  }
+  std::printf("  materials: %zu\n", g.materials.size());
+  for (size_t i = 0; i < g.materials.size(); ++i) {
+    const xh::GltfMaterial& m = g.materials[i];
+    std::printf("    %zu '%s': base colour (%g, %g, %g, %g)", i, m.name.c_str(), double(m.base_color.r), double(m.base_color.g),
+                double(m.base_color.b), double(m.base_color.a));
+    if (m.texture >= 0) std::printf(", texture %d (TEXCOORD_%d)", m.texture, m.texcoord);
+    std::printf("\n");
+  }
+  std::printf("  textures: %zu\n", g.textures.size());
+  for (size_t i = 0; i < g.textures.size(); ++i) {
+    const xh::GltfTexture& t = g.textures[i];
+    std::printf("    %zu '%s': %dx%d, %d mip levels\n", i, t.name.c_str(), t.image->level(0).width(), t.image->level(0).height(),
+                t.image->levels());
+  }
+  std::printf("  bounds: %s to %s\n", vec(g.bounds_min).c_str(), vec(g.bounds_max).c_str());
+  std::printf("  cameras: %zu\n", g.cameras.size());
+  for (size_t i = 0; i < g.cameras.size(); ++i) {
+    const xh::GltfCamera& c = g.cameras[i];
+    const glm::vec3 eye(c.world[3]);
+    if (c.orthographic) {
+      std::printf("    %zu '%s' (node %d): orthographic, xmag %g, ymag %g, znear %g, zfar %g, at %s\n", i, c.name.c_str(), c.node,
+                  c.xmag, c.ymag, c.znear, c.zfar, vec(eye).c_str());
+    } else {
+      char zfar[32] = "infinite";
+      if (c.zfar > 0.0) std::snprintf(zfar, sizeof(zfar), "%g", c.zfar);
+      std::printf("    %zu '%s' (node %d): perspective, yfov %g degrees, aspect %g, znear %g, zfar %s, at %s\n", i, c.name.c_str(),
+                  c.node, c.yfov * 180.0 / 3.14159265358979, c.aspect, c.znear, zfar, vec(eye).c_str());
+    }
+  }
+  std::printf("  warnings: %zu\n", g.warnings.size());
+  for (const std::string& w : g.warnings) std::printf("    %s\n", w.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -207,10 +320,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
   render_cmd->add_option("--path", ro.path, "shading path: simd (fast) or scalar (reference)")->capture_default_str();
-  render_cmd->add_option("--azimuth", ro.azimuth, "camera azimuth around the scene, degrees")->capture_default_str();
-  render_cmd->add_option("--elevation", ro.elevation, "camera elevation, degrees in [-90, 90]")->capture_default_str();
-  render_cmd->add_option("--distance", ro.distance, "camera distance in scene radii (0: fit the view)")->capture_default_str();
-  render_cmd->add_option("--fov", ro.fov, "vertical field of view, degrees")->capture_default_str();
+  render_cmd->add_option("--camera", ro.camera,
+                         "auto (the glTF file's first camera if it has one and no orbit option is given, else orbit), "
+                         "orbit, or N (the file's camera N, see crosshatch info)")
+      ->capture_default_str();
+  CLI::Option* orbit_opts[] = {
+      render_cmd->add_option("--azimuth", ro.azimuth, "orbit camera azimuth around the scene, degrees")->capture_default_str(),
+      render_cmd->add_option("--elevation", ro.elevation, "orbit camera elevation, degrees in [-90, 90]")->capture_default_str(),
+      render_cmd->add_option("--distance", ro.distance, "orbit camera distance in scene radii (0: fit the view)")->capture_default_str(),
+      render_cmd->add_option("--fov", ro.fov, "orbit camera vertical field of view, degrees")->capture_default_str()};
+  render_cmd->add_option("--gltf-scene", ro.gltf_scene, "the glTF scene to draw: its number or name (default: the file's default scene)");
+  render_cmd->add_option("--normals", ro.normals,
+                         "auto (the file's; generated where it has none), smooth, flat, or crease (generated with --crease-angle)")
+      ->capture_default_str();
+  render_cmd->add_option("--crease-angle", ro.crease_angle, "generated normals: faces further apart than this keep a hard edge, degrees")
+      ->capture_default_str();
   render_cmd->add_option("--light", ro.light, "light direction X,Y,Z in world space (the seed's l_dir)")->capture_default_str();
   render_cmd->add_option("--background", ro.background, "background colour R,G,B in [0, 1]")->capture_default_str();
   render_cmd->add_flag("--no-model-colors", ro.no_model_colors,
@@ -219,6 +343,10 @@ int main(int argc, char** argv) {
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
   render_cmd->footer(filters_help());
+  std::string info_scene, info_gltf_scene;
+  CLI::App* info_cmd = app.add_subcommand("info", "print what a scene holds: meshes, triangles, materials, textures, bounds, cameras, warnings");
+  info_cmd->add_option("scene", info_scene, "teapot, teapot:N, torus:NUxNV, or a .gltf/.glb file")->required();
+  info_cmd->add_option("--gltf-scene", info_gltf_scene, "the glTF scene: its number or name");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -231,7 +359,9 @@ int main(int argc, char** argv) {
   }
   try {
     ro.line_width_given = line_width->count() > 0;
+    for (CLI::Option* opt : orbit_opts) ro.orbit_given = ro.orbit_given || opt->count() > 0;
     if (render_cmd->parsed()) return render(ro);
+    if (info_cmd->parsed()) return info(info_scene, info_gltf_scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "crosshatch: %s\n", e.what());
     return 1;

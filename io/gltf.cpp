@@ -14,6 +14,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "io/image.h"
 #include "rasterizer/error.h"
 #include "rasterizer/sampler.h"
 
@@ -28,17 +29,24 @@ size_t GltfScene::triangle_count() const {
 Mesh GltfScene::merged() const {
   Mesh m;
   bool normals = true;
-  bool uvs = true, colors = false;
+  bool uvs = false, colors = false;
+  for (const GltfTexture& t : textures) m.textures.push_back({t.image, t.sampler});
   for (const ScenePrimitive& p : primitives) {
     normals = normals && p.has_normals;
-    uvs = uvs && p.mesh.uvs.size() == p.mesh.positions.size();
-    colors = colors || !p.color0.empty() || glm::vec3(p.base_color) != glm::vec3(1.0f);
+    uvs = uvs || p.mesh.uvs.size() == p.mesh.positions.size();
+    colors = colors || !p.color0.empty() || glm::vec3(p.base_color) != glm::vec3(1.0f) || p.texture >= 0;
   }
   for (const ScenePrimitive& p : primitives) {
     const uint32_t base = static_cast<uint32_t>(m.positions.size());
     m.positions.insert(m.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
     if (normals) m.normals.insert(m.normals.end(), p.mesh.normals.begin(), p.mesh.normals.end());
-    if (uvs) m.uvs.insert(m.uvs.end(), p.mesh.uvs.begin(), p.mesh.uvs.end());
+    if (uvs) {
+      if (p.mesh.uvs.size() == p.mesh.positions.size()) m.uvs.insert(m.uvs.end(), p.mesh.uvs.begin(), p.mesh.uvs.end());
+      else m.uvs.resize(m.positions.size(), glm::vec2(0.0f));
+    }
+    const size_t first = m.indices.size();
+    if (!m.parts.empty() && m.parts.back().texture == p.texture) m.parts.back().count += p.mesh.indices.size();
+    else m.parts.push_back({first, p.mesh.indices.size(), p.texture});
     if (colors) {
       // The material's base colour times COLOR_0 (glTF 2.0 §3.9.2), per vertex; both are
       // linear, the filters' colours are display values (the seed writes them straight
@@ -61,6 +69,15 @@ struct Ctx {
   std::string file;
   const tinygltf::Model* model = nullptr;
   const GltfLimits* limits = nullptr;
+  const std::vector<GltfMaterial>* materials = nullptr;  // parsed, before any primitive
+  // Per material: KHR_texture_transform of its base colour texture, as
+  // uv' = offset + R(rotation) * (scale * uv) (the extension's T * R * S).
+  struct UvTransform {
+    bool any = false;
+    glm::dvec2 offset{0.0}, scale{1.0};
+    double rotation = 0.0;
+  };
+  const std::vector<UvTransform>* uv_transforms = nullptr;
   [[noreturn]] void fail(const std::string& what, const std::string& where) const {
     throw Error(file + ": " + what + " (" + where + ")");
   }
@@ -116,8 +133,14 @@ bool guard_write(std::string* err, const std::string&, const std::vector<unsigne
   return false;
 }
 
-// Images are not decoded here (textures come with the image layer): accept the bytes.
-bool keep_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+// tinygltf hands over each image's encoded bytes (read through the guarded file
+// callbacks, a data: URI or a buffer view); they are kept, and decoded by OpenImageIO
+// only for the images a material uses (load_materials).
+bool keep_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
+                int size, void*) {
+  if (size < 0) return false;
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
   return true;
 }
 
@@ -351,11 +374,29 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
     }
     sp.has_normals = true;
   }
-  if (auto it = p.attributes.find("TEXCOORD_0"); it != p.attributes.end()) {
-    const std::vector<double> uv = read_accessor(cx, it->second, TINYGLTF_TYPE_VEC2, {F, B, UB, S, US}, where + "/attributes/TEXCOORD_0");
-    if (uv.size() / 2 != nv) cx.fail("TEXCOORD_0 count differs from POSITION count", where);
+  if (p.material >= 0 && static_cast<size_t>(p.material) >= cx.materials->size()) {
+    cx.fail("material " + std::to_string(p.material) + " does not exist", where);
+  }
+  const GltfMaterial* material = p.material >= 0 ? &(*cx.materials)[static_cast<size_t>(p.material)] : nullptr;
+  // The uvs: the set the base colour texture reads (TEXCOORD_0 without one).
+  const std::string uv_name = "TEXCOORD_" + std::to_string(material && material->texture >= 0 ? material->texcoord : 0);
+  if (auto it = p.attributes.find(uv_name); it != p.attributes.end()) {
+    const std::vector<double> uv = read_accessor(cx, it->second, TINYGLTF_TYPE_VEC2, {F, B, UB, S, US}, where + "/attributes/" + uv_name);
+    if (uv.size() / 2 != nv) cx.fail(uv_name + " count differs from POSITION count", where);
+    const Ctx::UvTransform tr = material ? (*cx.uv_transforms)[static_cast<size_t>(p.material)] : Ctx::UvTransform{};
+    const double c = std::cos(tr.rotation), s = std::sin(tr.rotation);
     mesh.uvs.resize(nv);
-    for (size_t v = 0; v < nv; ++v) mesh.uvs[v] = glm::vec2(float(uv[2 * v]), float(uv[2 * v + 1]));
+    for (size_t v = 0; v < nv; ++v) {
+      glm::dvec2 t(uv[2 * v], uv[2 * v + 1]);
+      if (tr.any) {
+        t *= tr.scale;
+        t = glm::dvec2(c * t.x + s * t.y, -s * t.x + c * t.y) + tr.offset;
+      }
+      mesh.uvs[v] = glm::vec2(t);
+    }
+    if (material) sp.texture = material->texture;
+  } else if (material && material->texture >= 0) {
+    if (warned.insert("uvs").second) scene.warnings.push_back("a textured primitive has no " + uv_name + ": drawn untextured (" + where + ")");
   }
   if (auto it = p.attributes.find("COLOR_0"); it != p.attributes.end()) {
     // glTF 2.0 §3.7.2.1: VEC3 or VEC4, float or normalized unsigned byte/short; linear
@@ -408,16 +449,9 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
   if (glm::determinant(glm::dmat3(world)) < 0.0) {
     for (size_t t = 0; t + 2 < tri.size(); t += 3) std::swap(tri[t + 1], tri[t + 2]);
   }
-  if (p.material >= 0 && static_cast<size_t>(p.material) < m.materials.size()) {
-    const auto& f = m.materials[static_cast<size_t>(p.material)].pbrMetallicRoughness.baseColorFactor;
-    if (f.size() == 4) sp.base_color = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
-    for (int c = 0; c < 4; ++c) {
-      if (!(sp.base_color[c] >= 0.0f && sp.base_color[c] <= 1.0f)) {
-        cx.fail("baseColorFactor is not in [0, 1]", "/materials/" + std::to_string(p.material) + "/pbrMetallicRoughness");
-      }
-    }
-  } else if (p.material >= 0) {
-    cx.fail("material " + std::to_string(p.material) + " does not exist", where);
+  if (material) {
+    sp.material = p.material;
+    sp.base_color = material->base_color;
   }
   if (scene.triangle_count() + mesh.triangle_count() > cx.limits->max_triangles) {
     cx.fail("the scene has more than " + std::to_string(cx.limits->max_triangles) + " triangles", where);
@@ -467,9 +501,152 @@ void check_required_extensions(const std::string& path, const std::vector<unsign
   }
 }
 
+// glTF sampler -> SamplerState (glTF 2.0 §5.26; the GL enums). No sampler: repeat and
+// trilinear, the "auto filtering" the spec suggests.
+SamplerState sampler_state(const Ctx& cx, int index, const std::string& where) {
+  SamplerState s;
+  s.mip_filter = MipFilter::linear;
+  if (index < 0) return s;
+  const tinygltf::Model& m = *cx.model;
+  if (static_cast<size_t>(index) >= m.samplers.size()) cx.fail("sampler " + std::to_string(index) + " does not exist", where);
+  const tinygltf::Sampler& g = m.samplers[static_cast<size_t>(index)];
+  const std::string sw = "/samplers/" + std::to_string(index);
+  auto wrap = [&](int w, const char* field) {
+    switch (w) {
+      case -1: case 10497: return Wrap::repeat;
+      case 33071: return Wrap::clamp_to_edge;
+      case 33648: return Wrap::mirrored_repeat;
+      default: cx.fail(std::string(field) + " " + std::to_string(w) + " is not a wrap mode", sw);
+    }
+  };
+  s.wrap_s = wrap(g.wrapS, "wrapS");
+  s.wrap_t = wrap(g.wrapT, "wrapT");
+  switch (g.magFilter) {
+    case -1: case 9729: s.mag_filter = Filter::linear; break;
+    case 9728: s.mag_filter = Filter::nearest; break;
+    default: cx.fail("magFilter " + std::to_string(g.magFilter) + " is not a filter", sw);
+  }
+  switch (g.minFilter) {
+    case -1: case 9987: s.min_filter = Filter::linear; s.mip_filter = MipFilter::linear; break;  // LINEAR_MIPMAP_LINEAR
+    case 9728: s.min_filter = Filter::nearest; s.mip_filter = MipFilter::none; break;
+    case 9729: s.min_filter = Filter::linear; s.mip_filter = MipFilter::none; break;
+    case 9984: s.min_filter = Filter::nearest; s.mip_filter = MipFilter::nearest; break;
+    case 9985: s.min_filter = Filter::linear; s.mip_filter = MipFilter::nearest; break;
+    case 9986: s.min_filter = Filter::nearest; s.mip_filter = MipFilter::linear; break;
+    default: cx.fail("minFilter " + std::to_string(g.minFilter) + " is not a filter", sw);
+  }
+  return s;
+}
+
+double number(const tinygltf::Value& v, double fallback) { return v.IsNumber() ? v.GetNumberAsDouble() : fallback; }
+
+// Materials: the base colour factor and texture of each (the rest of PBR is not drawn by
+// the filters); the images of the base colour textures decoded, each once.
+void load_materials(const Ctx& cx, GltfScene& scene, std::vector<Ctx::UvTransform>& transforms) {
+  const tinygltf::Model& m = *cx.model;
+  std::vector<int> texture_of(m.textures.size(), -1);  // glTF texture -> scene texture
+  transforms.assign(m.materials.size(), Ctx::UvTransform{});
+  for (size_t i = 0; i < m.materials.size(); ++i) {
+    const tinygltf::Material& g = m.materials[i];
+    const std::string where = "/materials/" + std::to_string(i) + "/pbrMetallicRoughness";
+    GltfMaterial mat;
+    mat.name = g.name;
+    const std::vector<double>& f = g.pbrMetallicRoughness.baseColorFactor;
+    if (f.size() != 4) cx.fail("baseColorFactor needs 4 numbers", where);
+    for (int c = 0; c < 4; ++c) {
+      if (!(f[static_cast<size_t>(c)] >= 0.0 && f[static_cast<size_t>(c)] <= 1.0)) cx.fail("baseColorFactor is not in [0, 1]", where);
+      mat.base_color[c] = float(f[static_cast<size_t>(c)]);
+    }
+    const tinygltf::TextureInfo& ti = g.pbrMetallicRoughness.baseColorTexture;
+    if (ti.index >= 0) {
+      const std::string tw = where + "/baseColorTexture";
+      if (static_cast<size_t>(ti.index) >= m.textures.size()) cx.fail("texture " + std::to_string(ti.index) + " does not exist", tw);
+      if (ti.texCoord < 0 || ti.texCoord > 7) cx.fail("texCoord " + std::to_string(ti.texCoord) + " is out of range", tw);
+      mat.texcoord = ti.texCoord;
+      if (auto x = ti.extensions.find("KHR_texture_transform"); x != ti.extensions.end()) {
+        Ctx::UvTransform& t = transforms[i];
+        const tinygltf::Value& v = x->second;
+        t.any = true;
+        if (v.Has("offset") && v.Get("offset").IsArray() && v.Get("offset").ArrayLen() == 2) {
+          t.offset = glm::dvec2(number(v.Get("offset").Get(0), 0.0), number(v.Get("offset").Get(1), 0.0));
+        }
+        if (v.Has("scale") && v.Get("scale").IsArray() && v.Get("scale").ArrayLen() == 2) {
+          t.scale = glm::dvec2(number(v.Get("scale").Get(0), 1.0), number(v.Get("scale").Get(1), 1.0));
+        }
+        if (v.Has("rotation")) t.rotation = number(v.Get("rotation"), 0.0);
+        if (v.Has("texCoord")) {
+          const double tc = number(v.Get("texCoord"), -1.0);
+          if (!(tc >= 0.0 && tc <= 7.0)) cx.fail("KHR_texture_transform texCoord is out of range", tw);
+          mat.texcoord = int(tc);
+        }
+        if (!std::isfinite(t.offset.x + t.offset.y + t.scale.x + t.scale.y + t.rotation)) {
+          cx.fail("KHR_texture_transform is not finite", tw);
+        }
+      }
+      int& st = texture_of[static_cast<size_t>(ti.index)];
+      if (st < 0) {
+        const tinygltf::Texture& tex = m.textures[static_cast<size_t>(ti.index)];
+        const std::string xw = "/textures/" + std::to_string(ti.index);
+        if (tex.source < 0 || static_cast<size_t>(tex.source) >= m.images.size()) {
+          cx.fail("image " + std::to_string(tex.source) + " does not exist", xw + "/source");
+        }
+        const tinygltf::Image& img = m.images[static_cast<size_t>(tex.source)];
+        GltfTexture out;
+        out.name = !img.name.empty() ? img.name : !img.uri.empty() && img.uri.rfind("data:", 0) != 0 ? img.uri
+                                                                                                       : "image " + std::to_string(tex.source);
+        const std::string what = cx.file + ": " + out.name + " (/images/" + std::to_string(tex.source) + ")";
+        if (img.image.empty()) cx.fail("image " + std::to_string(tex.source) + " has no data", "/images/" + std::to_string(tex.source));
+        out.image = std::make_shared<const MipTexture>(decode_texture(img.image.data(), img.image.size(), what, cx.limits->max_image_pixels));
+        out.sampler = sampler_state(cx, tex.sampler, xw + "/sampler");
+        st = static_cast<int>(scene.textures.size());
+        scene.textures.push_back(std::move(out));
+      }
+      mat.texture = st;
+    }
+    scene.materials.push_back(std::move(mat));
+  }
+}
+
+// glTF cameras (§5.12): the numbers checked as the spec bounds them.
+GltfCamera camera_of(const Ctx& cx, int index, int node, const glm::dmat4& world) {
+  const tinygltf::Model& m = *cx.model;
+  const std::string where = "/cameras/" + std::to_string(index);
+  if (index < 0 || static_cast<size_t>(index) >= m.cameras.size()) {
+    cx.fail("camera " + std::to_string(index) + " does not exist", "/nodes/" + std::to_string(node) + "/camera");
+  }
+  const tinygltf::Camera& g = m.cameras[static_cast<size_t>(index)];
+  GltfCamera c;
+  c.name = g.name.empty() ? "camera " + std::to_string(index) : g.name;
+  c.node = node;
+  c.world = world;
+  if (g.type == "perspective") {
+    c.yfov = g.perspective.yfov;
+    c.aspect = g.perspective.aspectRatio;
+    c.znear = g.perspective.znear;
+    c.zfar = g.perspective.zfar;
+    if (!(c.yfov > 0.0 && c.yfov < 3.14159)) cx.fail("yfov " + std::to_string(c.yfov) + " is outside (0, pi)", where + "/perspective");
+    if (!(c.znear > 0.0) || !std::isfinite(c.znear)) cx.fail("znear must be positive", where + "/perspective");
+    if (c.zfar != 0.0 && !(c.zfar > c.znear && std::isfinite(c.zfar))) cx.fail("zfar must be greater than znear", where + "/perspective");
+    if (!(c.aspect >= 0.0) || !std::isfinite(c.aspect)) cx.fail("aspectRatio must be positive", where + "/perspective");
+  } else if (g.type == "orthographic") {
+    c.orthographic = true;
+    c.xmag = g.orthographic.xmag;
+    c.ymag = g.orthographic.ymag;
+    c.znear = g.orthographic.znear;
+    c.zfar = g.orthographic.zfar;
+    if (!(std::abs(c.xmag) > 0.0 && std::abs(c.ymag) > 0.0) || !std::isfinite(c.xmag + c.ymag)) {
+      cx.fail("xmag and ymag must be non-zero", where + "/orthographic");
+    }
+    if (!(c.znear >= 0.0) || !(c.zfar > c.znear) || !std::isfinite(c.zfar)) cx.fail("need 0 <= znear < zfar", where + "/orthographic");
+  } else {
+    cx.fail("camera type '" + g.type + "' is neither perspective nor orthographic", where + "/type");
+  }
+  return c;
+}
+
 }  // namespace
 
-GltfScene load_gltf(const std::string& path, const GltfLimits& limits) {
+GltfScene load_gltf(const std::string& path, const GltfLimits& limits, const GltfOptions& options) {
   std::error_code ec;
   const fs::path file = fs::weakly_canonical(path, ec);
   if (ec || !fs::is_regular_file(file, ec)) throw Error(path + ": cannot open the file");
@@ -503,6 +680,10 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits) {
   }
   Ctx cx{path, &model, &limits};
   GltfScene scene;
+  std::vector<Ctx::UvTransform> uv_transforms;
+  load_materials(cx, scene, uv_transforms);
+  cx.materials = &scene.materials;
+  cx.uv_transforms = &uv_transforms;
   if (!warn.empty()) scene.warnings.push_back(one_line(warn));
   // glTF 2.x only (glTF 2.0 §5.2: the major version must be 2).
   const std::string& ver = model.asset.version;
@@ -563,9 +744,28 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits) {
     }
   }
   std::vector<int> roots;
+  for (const tinygltf::Scene& s : model.scenes) scene.scene_names.push_back(s.name);
+  if (!options.scene.empty() && model.scenes.empty()) throw Error(path + ": --scene '" + options.scene + "': the file has no scenes");
   if (!model.scenes.empty()) {
-    const int si = model.defaultScene >= 0 ? model.defaultScene : 0;
+    int si = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (!options.scene.empty()) {
+      si = -1;
+      if (options.scene.find_first_not_of("0123456789") == std::string::npos && options.scene.size() < 9) {
+        si = std::stoi(options.scene);
+        if (static_cast<size_t>(si) >= model.scenes.size()) si = -1;
+      } else {
+        for (size_t i = 0; i < model.scenes.size() && si < 0; ++i) if (model.scenes[i].name == options.scene) si = static_cast<int>(i);
+      }
+      if (si < 0) {
+        std::string known;
+        for (size_t i = 0; i < model.scenes.size(); ++i) {
+          known += (i ? ", " : "") + std::to_string(i) + (model.scenes[i].name.empty() ? "" : " '" + model.scenes[i].name + "'");
+        }
+        throw Error(path + ": no scene '" + options.scene + "' (scenes: " + known + ")");
+      }
+    }
     if (static_cast<size_t>(si) >= model.scenes.size()) cx.fail("default scene " + std::to_string(si) + " does not exist", "/scene");
+    scene.scene_index = si;
     roots = model.scenes[static_cast<size_t>(si)].nodes;
     for (int r : roots) {
       if (r < 0 || static_cast<size_t>(r) >= nn) cx.fail("root node " + std::to_string(r) + " does not exist", "/scenes/" + std::to_string(si));
@@ -591,6 +791,7 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits) {
     if (item.depth > limits.max_node_depth) cx.fail("node hierarchy is deeper than " + std::to_string(limits.max_node_depth), "/nodes/" + std::to_string(ni));
     const tinygltf::Node& n = model.nodes[ni];
     const glm::dmat4 world = item.world * local_matrix(cx, n, item.node);
+    if (n.camera >= 0 || n.camera < -1) scene.cameras.push_back(camera_of(cx, n.camera, item.node, world));
     if (n.mesh >= 0) {
       if (static_cast<size_t>(n.mesh) >= model.meshes.size()) cx.fail("mesh " + std::to_string(n.mesh) + " does not exist", "/nodes/" + std::to_string(ni));
       for (size_t p = 0; p < model.meshes[static_cast<size_t>(n.mesh)].primitives.size(); ++p) {

@@ -13,6 +13,10 @@ struct Camera {
   glm::vec3 up{0.0f, 1.0f, 0.0f};
   float fov_y_degrees = 40.0f;
   float near_plane = 0.5f, far_plane = 20.0f;
+  // Orthographic (glTF "orthographic" cameras): half the view's height in world units
+  // (glTF's ymag); the width follows the image's aspect.
+  bool orthographic = false;
+  float ortho_half_height = 1.0f;
 };
 
 struct Transforms {
@@ -20,13 +24,17 @@ struct Transforms {
   glm::mat4 VM{1.0f};       // view * model
   glm::mat3 m_normal{1.0f}; // inverse transpose of VM's upper 3x3: normals to eye space
   glm::mat4 m_view{1.0f};   // view: world directions (the light) to eye space
+  bool orthographic = false; // the direction to the eye is +z everywhere, not -position
 };
 
 inline Transforms make_transforms(const Camera& c, const glm::mat4& model, float aspect) {
   Transforms t;
   const glm::mat4 view = glm::lookAt(c.eye, c.target, c.up);
   const glm::mat4 proj =
-      glm::perspective(glm::radians(c.fov_y_degrees), aspect, c.near_plane, c.far_plane);
+      c.orthographic ? glm::ortho(-c.ortho_half_height * aspect, c.ortho_half_height * aspect, -c.ortho_half_height,
+                                  c.ortho_half_height, c.near_plane, c.far_plane)
+                     : glm::perspective(glm::radians(c.fov_y_degrees), aspect, c.near_plane, c.far_plane);
+  t.orthographic = c.orthographic;
   t.VM = view * model;
   t.PVM = proj * t.VM;
   t.m_normal = glm::transpose(glm::inverse(glm::mat3(t.VM)));

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "npr/gbuffer.h"
+#include "npr/material.h"
 #include "rasterizer/adjacency.h"
 #include "rasterizer/error.h"
 
@@ -146,6 +147,27 @@ Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation,
   return cam;
 }
 
+Camera gltf_camera(const GltfCamera& g, const Mesh& m) {
+  Camera cam;
+  const glm::dvec3 eye(g.world[3]);
+  const glm::dvec3 forward = -glm::dvec3(g.world[2]), up = glm::dvec3(g.world[1]);
+  if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0)) throw Error("camera '" + g.name + "': its node's transform is singular");
+  cam.eye = glm::vec3(eye);
+  cam.target = glm::vec3(eye + glm::normalize(forward));
+  cam.up = glm::vec3(glm::normalize(up));
+  cam.orthographic = g.orthographic;
+  cam.fov_y_degrees = float(glm::degrees(g.yfov));
+  cam.ortho_half_height = float(std::abs(g.ymag));
+  cam.near_plane = float(g.znear);
+  if (g.zfar > 0.0) {
+    cam.far_plane = float(g.zfar);
+  } else {
+    const auto [c, r] = bounding_sphere(m);
+    cam.far_plane = std::max(glm::length(c - cam.eye) + r * 1.01f, cam.near_plane * 2.0f);
+  }
+  return cam;
+}
+
 Texture FrameCache::take(Format format, int width, int height) {
   for (size_t i = free_.size(); i-- > 0;) {
     if (free_[i].format() == format && free_[i].width() == width && free_[i].height() == height) {
@@ -217,21 +239,47 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   };
 
   // ---- 1. surface ----
+  // One draw per part of the mesh, as a GL application draws a glTF primitive per
+  // material; textured parts with the BaseColorTextured variant of the filter.
   auto surface = [&](auto& program) {
     program.set_transforms(tf);
     program.l_dir = chain.l_dir;
-    r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
-    count();
+    if (mesh.parts.empty()) {
+      r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
+      count();
+      return;
+    }
+    for (const Mesh::Part& part : mesh.parts) {
+      if (part.first + part.count > mesh.indices.size() || part.first % 3 != 0 || part.count % 3 != 0) {
+        throw Error("render: a mesh part is outside the index buffer");
+      }
+      const IndexBuffer pib{IndexType::u32, mesh.indices.data() + part.first, part.count};
+      const bool textured = colored && part.texture >= 0 && size_t(part.texture) < mesh.textures.size() &&
+                            has_uvs && mesh.textures[size_t(part.texture)].image;
+      if (textured) {
+        BaseColorTextured<std::decay_t<decltype(program)>> tp(program);
+        const Mesh::TextureRef& t = mesh.textures[size_t(part.texture)];
+        tp.baseColorTexture = Sampler2D{t.image.get(), t.sampler};
+        r.draw_elements(state, fb, tp, vspan, Topology::triangles, pib);
+      } else {
+        r.draw_elements(state, fb, program, vspan, Topology::triangles, pib);
+      }
+      count();
+    }
   };
   if (chain.surface == "diffuse") surface(chain.diffuse);
   else if (chain.surface == "toon") surface(chain.toon);
   else if (chain.surface == "rim") surface(chain.rim);
   else if (chain.surface == "gooch") surface(chain.gooch);
   else if (chain.surface == "hatching") {
+    // Ink on paper: the model's colours and textures are not drawn.
     chain.hatching.use_map(shared_tonal_art_map());
+    chain.hatching.set_transforms(tf);
+    chain.hatching.l_dir = chain.l_dir;
     const int coords = chain.hatching.coords;
     if (!has_uvs) chain.hatching.coords = 1;  // the documented fallback: screen space
-    surface(chain.hatching);
+    r.draw_elements(state, fb, chain.hatching, vspan, Topology::triangles, ib);
+    count();
     chain.hatching.coords = coords;
   }
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "io/gltf.h"
 #include "io/mesh.h"
 #include "npr/camera.h"
 #include "npr/diffuse.h"
@@ -122,5 +123,11 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
 // sphere in the view), with a vertical field of view of fov degrees.
 Camera orbit_camera(const Mesh& m, float aspect, float azimuth = 30.0f, float elevation = 25.0f,
                     float distance = 0.0f, float fov = 40.0f);
+
+// A glTF camera node as a Camera: the eye at the node's origin, looking down its -z with
+// its +y up (glTF 2.0 §3.10.1), yfov or ymag, znear, zfar. An infinite perspective (no
+// zfar) gets a far plane just beyond the mesh. aspectRatio is not used: the image's
+// aspect is (choose --size to match it).
+Camera gltf_camera(const GltfCamera& c, const Mesh& m);
 
 }  // namespace xh

@@ -22,7 +22,9 @@ struct GBuffer : SeedSurface {
   template <class T>
   XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&,
                           FragmentOutputs<T, 1>& out) const {
-    out.color[0] = tvec4<T>(normalize(in.n), length(in.e) * T(depth_scale));
+    // Orthographic: the distance along the view direction (e points at the eye plane).
+    const T distance = orthographic ? in.e.z : length(in.e);
+    out.color[0] = tvec4<T>(normalize(in.n), distance * T(depth_scale));
   }
 };
 

@@ -43,7 +43,7 @@ struct Gooch : SeedSurface {
   XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&,
                           FragmentOutputs<T, 1>& out) const {
     const tvec3<T> nn = normalize(in.n);
-    const tvec3<T> ee = normalize(in.e);
+    const tvec3<T> ee = eye_direction(in.e);
     const tvec3<T> l(light());
     const T diff = dot(l, nn);
     const tvec3<T> finalCool = tvec3<T>(coolColor) + in.diffuse * alpha;

@@ -41,6 +41,7 @@ struct Outline {
   static constexpr const char* name = "outlines";
   // ---- uniforms ----
   glm::mat4 PVM{1.0f}, VM{1.0f};
+  bool orthographic = false;
   XH_PARAMS(XH_OUTLINE_PARAMS)
 
   // The filled pass under the lines: glPolygonOffset(factor, units). A line reaches
@@ -62,6 +63,7 @@ struct Outline {
   void set_transforms(const Transforms& t) {
     PVM = t.PVM;
     VM = t.VM;
+    orthographic = t.orthographic;
   }
 
   template <class T> using Attribs = SurfaceAttribs<T>;
@@ -93,8 +95,9 @@ struct Outline {
       out.EmitVertex();
       out.EndPrimitive();
     };
-    // c: towards the eye from the triangle's centre (the seed's normalize(camPos - centre)).
-    const glm::vec3 c = -(ps[0] + ps[2] + ps[4]) / 3.0f;
+    // c: towards the eye from the triangle's centre (the seed's normalize(camPos - centre));
+    // under an orthographic camera, +z for every triangle.
+    const glm::vec3 c = orthographic ? glm::vec3(0.0f, 0.0f, 1.0f) : -(ps[0] + ps[2] + ps[4]) / 3.0f;
     const glm::vec3 N024 = glm::cross(ps[2] - ps[0], ps[4] - ps[0]);
     const bool front = glm::dot(N024, c) > 0.0f;
     const float cos_crease = creases ? std::cos(glm::radians(crease_angle)) : 1.0f;
@@ -107,7 +110,7 @@ struct Outline {
       }
       // The neighbour across a -> b, in its own counter-clockwise order (a, adj, b).
       const glm::vec3 Nadj = glm::cross(ps[adj] - ps[a], ps[b] - ps[a]);
-      const glm::vec3 cadj = -(ps[a] + ps[adj] + ps[b]) / 3.0f;
+      const glm::vec3 cadj = orthographic ? c : -(ps[a] + ps[adj] + ps[b]) / 3.0f;
       const bool adj_front = glm::dot(Nadj, cadj) > 0.0f;
       if (front && !adj_front) {
         EmitLine(a, b);  // silhouette: emitted by its front-facing side only

@@ -37,7 +37,7 @@ struct Rim : SeedSurface {
                           FragmentOutputs<T, 1>& out) const {
     const tvec3<T> l(light());
     const tvec3<T> nn = normalize(in.n);
-    const tvec3<T> ee = normalize(in.e);
+    const tvec3<T> ee = eye_direction(in.e);
     const T i = max(dot(l, nn), T(0.0f));
     const T rim = rim_light(ee, nn, rimLight);
     const tvec3<T> c = in.diffuse * (T(ambient) + T(1.0f - ambient) * i) + tvec3<T>(rimColor) * rim;

@@ -33,12 +33,20 @@ struct SeedSurface {
   glm::mat4 PVM{1.0f}, VM{1.0f}, m_view{1.0f};
   glm::mat3 m_normal{1.0f};
   glm::vec4 l_dir{-0.4f, -1.0f, -0.6f, 0.0f};  // light direction, world space
+  bool orthographic = false;
 
   void set_transforms(const Transforms& t) {
     PVM = t.PVM;
     VM = t.VM;
     m_view = t.m_view;
     m_normal = t.m_normal;
+    orthographic = t.orthographic;
+  }
+  // The unit direction to the eye: the seed's normalize(e), which assumes a perspective
+  // camera; under an orthographic one every point sees the eye along +z.
+  //   vec3 ee = orthographic ? vec3(0.0, 0.0, 1.0) : normalize(e);
+  template <class T> XH_INLINE tvec3<T> eye_direction(const tvec3<T>& e) const {
+    return orthographic ? tvec3<T>(T(0.0f), T(0.0f), T(1.0f)) : normalize(e);
   }
   // l: towards the light, in eye space (uniform over the draw, so computed once).
   glm::vec3 light() const { return glm::normalize(glm::vec3(m_view * -l_dir)); }

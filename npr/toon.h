@@ -5,7 +5,7 @@
 //   uniform int num_divisions; uniform float rimLight; uniform vec3 rimColor;
 //   in vec3 n, e, diffuse;  out vec4 color;   // diffuse: see surface.h
 //   void main() {
-//     vec3 nn = normalize(n), ee = normalize(e);
+//     vec3 nn = normalize(n), ee = normalize(e);   // (surface.h: eye_direction)
 //     vec3 l = normalize(vec3(m_view * -l_dir));
 //     float i = max(0.0, dot(l, nn));
 //     vec3 spec = vec3(0.0);
@@ -49,7 +49,7 @@ struct Toon : SeedSurface {
   XH_INLINE void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&,
                           FragmentOutputs<T, 1>& out) const {
     const tvec3<T> nn = normalize(in.n);
-    const tvec3<T> ee = normalize(in.e);
+    const tvec3<T> ee = eye_direction(in.e);
     const tvec3<T> l(light());
     T i = max(T(0.0f), dot(l, nn));
     const tvec3<T> spec = seed_specular(l, ee, nn, i, specular, shininess);

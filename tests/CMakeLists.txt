@@ -15,6 +15,8 @@ add_executable(crosshatch_tests
   rasterizer/test_post.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp
+  io/test_image.cpp
+  io/test_normals.cpp
   npr/test_filters.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
@@ -52,3 +54,35 @@ add_test(NAME cli.bad_set COMMAND crosshatch render --filter toon --set toon.num
 set_tests_properties(cli.bad_set PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.bad_extension COMMAND crosshatch render -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.nope)
 set_tests_properties(cli.bad_extension PROPERTIES WILL_FAIL TRUE)
+
+# Scenes from the command line (issue 5): info, glTF cameras, scene choice, normals.
+add_test(NAME cli.info_teapot COMMAND crosshatch info teapot)
+set_tests_properties(cli.info_teapot PROPERTIES PASS_REGULAR_EXPRESSION "9216 triangles")
+add_test(NAME cli.info_missing COMMAND crosshatch info nothing.gltf)
+set_tests_properties(cli.info_missing PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_camera COMMAND crosshatch render --camera 3 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_camera.png)
+set_tests_properties(cli.bad_camera PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_normals COMMAND crosshatch render --normals bumpy -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_normals.png)
+set_tests_properties(cli.bad_normals PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_gltf_scene_on_teapot COMMAND crosshatch render --gltf-scene 1 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_gs.png)
+set_tests_properties(cli.bad_gltf_scene_on_teapot PROPERTIES WILL_FAIL TRUE)
+# Tests on ../shared/models: without it (a user's clone) they report skipped, saying why.
+set(SHARED_MODELS ${PROJECT_SOURCE_DIR}/../shared/models)
+function(shared_cli_test name)
+  if(EXISTS ${SHARED_MODELS})
+    add_test(NAME ${name} COMMAND ${ARGN})
+  else()
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E echo "skipped: needs ${SHARED_MODELS} (not in a user's clone)")
+    set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  endif()
+endfunction()
+shared_cli_test(cli.info_duck crosshatch info ${SHARED_MODELS}/Duck/glTF/Duck.gltf)
+if(EXISTS ${SHARED_MODELS})
+  set_tests_properties(cli.info_duck PROPERTIES PASS_REGULAR_EXPRESSION "DuckCM.png': 512x512, 10 mip levels")
+endif()
+shared_cli_test(cli.render_duck_camera crosshatch render ${SHARED_MODELS}/Duck/glTF/Duck.gltf --camera 0 --filter toon+outlines --size 96x64 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_duck.png)
+shared_cli_test(cli.render_scene_by_index crosshatch render ${SHARED_MODELS}/MultipleScenes/glTF/MultipleScenes.gltf --gltf-scene 1 --normals flat --size 64x64 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_scene1.png)
+shared_cli_test(cli.bad_gltf_scene crosshatch render ${SHARED_MODELS}/MultipleScenes/glTF/MultipleScenes.gltf --gltf-scene 9 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_scene9.png)
+if(EXISTS ${SHARED_MODELS})
+  set_tests_properties(cli.bad_gltf_scene PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -115,6 +115,148 @@ TEST(Gltf, BaseColourIsEncodedToSrgb) {
   EXPECT_NEAR(m.colors[0].b, 1.0f, 1e-6f);
 }
 
+// Triangle counts of the loaded (default) scene, counted from each file's JSON (index or
+// vertex counts of the mesh instances of the scene's node tree, strips and fans as n - 2),
+// and bounds where the file states them.
+TEST(Gltf, SharedModelsLoadWithTheirTriangleCounts) {
+  REQUIRE_SHARED();
+  const std::pair<const char*, size_t> expected[] = {
+      {"Box/glTF/Box.gltf", 12},         {"BoxInterleaved/glTF/BoxInterleaved.gltf", 12},
+      {"BoxTextured/glTF/BoxTextured.gltf", 12}, {"Duck/glTF/Duck.gltf", 4212},
+      {"MeshPrimitiveModes/glTF/MeshPrimitiveModes.gltf", 16}, {"MultipleScenes/glTF/MultipleScenes.gltf", 2},
+      {"SimpleMeshes/glTF/SimpleMeshes.gltf", 2}, {"SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf", 12},
+      {"Suzanne/glTF/Suzanne.gltf", 3936},  {"Triangle/glTF/Triangle.gltf", 1},
+      {"TriangleWithoutIndices/glTF/TriangleWithoutIndices.gltf", 1}};
+  for (const auto& [file, tris] : expected) {
+    const GltfScene s = load_gltf((kShared / "models" / file).string());
+    EXPECT_EQ(s.triangle_count(), tris) << file;
+  }
+  const GltfScene box = load_gltf((kShared / "models/Box/glTF/Box.gltf").string());
+  EXPECT_EQ(box.bounds_min, glm::vec3(-0.5f));
+  EXPECT_EQ(box.bounds_max, glm::vec3(0.5f));
+  // The sparse accessor moves three vertices: the file's max (6, 4, 0) holds only with
+  // them applied.
+  const GltfScene sparse = load_gltf((kShared / "models/SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf").string());
+  EXPECT_EQ(sparse.bounds_max, glm::vec3(6.0f, 4.0f, 0.0f));
+  EXPECT_EQ(sparse.bounds_min, glm::vec3(0.0f));
+}
+
+TEST(Gltf, BoxTexturedContainersGiveIdenticalMeshesAndTextures) {
+  REQUIRE_SHARED();
+  const GltfScene a = load_gltf((kShared / "models/BoxTextured/glTF/BoxTextured.gltf").string());
+  for (const char* other : {"models/BoxTextured/glTF-Binary/BoxTextured.glb", "models/BoxTextured/glTF-Embedded/BoxTextured.gltf"}) {
+    const GltfScene b = load_gltf((kShared / other).string());
+    const Mesh ma = a.merged(), mb = b.merged();
+    EXPECT_EQ(ma.positions, mb.positions) << other;
+    EXPECT_EQ(ma.uvs, mb.uvs) << other;
+    EXPECT_EQ(ma.indices, mb.indices) << other;
+    ASSERT_EQ(a.textures.size(), 1u);
+    ASSERT_EQ(b.textures.size(), 1u) << other;
+    EXPECT_EQ(a.textures[0].image->level(0).bytes(), b.textures[0].image->level(0).bytes()) << other;
+    ASSERT_EQ(mb.parts.size(), 1u);
+    EXPECT_EQ(mb.parts[0].texture, 0);
+  }
+  EXPECT_EQ(a.textures[0].image->level(0).width(), 256);
+  EXPECT_GT(a.textures[0].image->levels(), 1);
+}
+
+// KHR_texture_transform: the quantized Duck stores its uvs as shorts with a scale and
+// offset; transformed, they are the plain Duck's uvs (to the quantization step). Its
+// vertices are in another order: each plain vertex is matched by position (seam vertices
+// share a position: the closest uv of those counts).
+TEST(Gltf, TextureTransformRestoresTheQuantizedDucksUvs) {
+  REQUIRE_SHARED();
+  const Mesh plain = load_gltf((kShared / "models/Duck/glTF/Duck.gltf").string()).merged();
+  const Mesh quant = load_gltf((kShared / "models/Duck/glTF-Quantized/Duck.gltf").string()).merged();
+  ASSERT_EQ(plain.uvs.size(), plain.positions.size());
+  ASSERT_EQ(quant.uvs.size(), quant.positions.size());
+  EXPECT_EQ(plain.triangle_count(), quant.triangle_count());
+  float worst_uv = 0.0f, worst_p = 0.0f;
+  for (size_t i = 0; i < plain.positions.size(); ++i) {
+    float best_p = 1e30f;
+    for (const glm::vec3& q : quant.positions) best_p = std::min(best_p, glm::length(plain.positions[i] - q));
+    float best_uv = 1e30f;
+    for (size_t j = 0; j < quant.positions.size(); ++j) {
+      if (glm::length(plain.positions[i] - quant.positions[j]) <= best_p + 1e-6f) {
+        best_uv = std::min(best_uv, glm::length(plain.uvs[i] - quant.uvs[j]));
+      }
+    }
+    worst_p = std::max(worst_p, best_p);
+    worst_uv = std::max(worst_uv, best_uv);
+  }
+  EXPECT_LT(worst_p, 2e-3f);
+  EXPECT_LT(worst_uv, 1e-3f);
+}
+
+TEST(Gltf, SceneChosenByIndexOrName) {
+  REQUIRE_SHARED();
+  const std::string f = (kShared / "models/MultipleScenes/glTF/MultipleScenes.gltf").string();
+  const GltfScene d = load_gltf(f);
+  GltfOptions o;
+  o.scene = "0";
+  const GltfScene s0 = load_gltf(f, {}, o);
+  o.scene = "1";
+  const GltfScene s1 = load_gltf(f, {}, o);
+  EXPECT_EQ(d.scene_names.size(), 2u);
+  EXPECT_EQ(s0.scene_index, 0);
+  EXPECT_EQ(s1.scene_index, 1);
+  EXPECT_NE(s0.triangle_count(), s1.triangle_count());
+  EXPECT_EQ(d.triangle_count(), (d.scene_index == 1 ? s1 : s0).triangle_count());
+  for (const char* bad : {"2", "no such scene", "-1"}) {
+    o.scene = bad;
+    try {
+      load_gltf(f, {}, o);
+      ADD_FAILURE() << bad << " loaded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("scenes: 0, 1"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Gltf, CamerasAreReadWithTheirNodes) {
+  REQUIRE_SHARED();
+  const GltfScene duck = load_gltf((kShared / "models/Duck/glTF/Duck.gltf").string());
+  ASSERT_EQ(duck.cameras.size(), 1u);
+  const GltfCamera& c = duck.cameras[0];
+  EXPECT_FALSE(c.orthographic);
+  EXPECT_NEAR(c.yfov, 0.6605925559997559, 1e-9);
+  EXPECT_EQ(c.znear, 1.0);
+  EXPECT_EQ(c.zfar, 10000.0);
+  EXPECT_NEAR(c.world[3][0], 400.1130065917969 * 0.01, 1e-4) << "under the root node's 0.01 scale";
+}
+
+TEST(Gltf, OrthographicCameraAndBadCameras) {
+  const fs::path dir = fs::temp_directory_path() / "crosshatch_gltf_camera";
+  fs::create_directories(dir);
+  auto file = [&](const std::string& camera) {
+    const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+      "nodes":[{"mesh":0},{"camera":0,"translation":[0,0,5]}],"cameras":[)" + camera + R"(],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+      "bufferViews":[{"buffer":0,"byteLength":36}],
+      "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})";
+    std::ofstream(dir / "camera.gltf") << json;
+    return (dir / "camera.gltf").string();
+  };
+  const GltfScene s = load_gltf(file(R"({"type":"orthographic","orthographic":{"xmag":2,"ymag":1.5,"znear":0.1,"zfar":20}})"));
+  ASSERT_EQ(s.cameras.size(), 1u);
+  EXPECT_TRUE(s.cameras[0].orthographic);
+  EXPECT_EQ(s.cameras[0].ymag, 1.5);
+  EXPECT_EQ(glm::vec3(s.cameras[0].world[3]), glm::vec3(0.0f, 0.0f, 5.0f));
+  for (const char* bad : {R"({"type":"perspective","perspective":{"yfov":0,"znear":0.1}})",
+                          R"({"type":"perspective","perspective":{"yfov":1,"znear":1,"zfar":0.5}})",
+                          R"({"type":"orthographic","orthographic":{"xmag":0,"ymag":1,"znear":0.1,"zfar":2}})",
+                          R"({"type":"fisheye"})"}) {
+    try {
+      load_gltf(file(bad));
+      ADD_FAILURE() << bad << " loaded";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("camera.gltf"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Gltf, NegativeScaleKeepsFrontFaces) {
   // A hand-made file: one triangle, counter-clockwise in +z, under a node mirrored in x.
   const fs::path dir = fs::temp_directory_path() / "crosshatch_gltf_test";

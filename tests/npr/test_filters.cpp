@@ -223,6 +223,20 @@ double sphere_silhouette_radius(double d, double fov_y_degrees, int height) {
 
 constexpr uint32_t kInk = 0xFF000000u;  // the outline's default colour, opaque black
 
+// The ink pixels of img, each checked to lie within `bound` px of the circle of radius R
+// around the image centre.
+int ink_near_circle(const Texture& img, double R, double bound) {
+  int ink = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      if (px(img, x, y) != kInk) continue;
+      ++ink;
+      const double d = std::hypot(x + 0.5 - img.width() / 2.0, y + 0.5 - img.height() / 2.0);
+      EXPECT_LE(std::abs(d - R), bound) << "line pixel " << x << "," << y << " is " << d - R << " px from the silhouette";
+    }
+  return ink;
+}
+
 // Outlines: on a sphere every line pixel lies within 1 px of the true silhouette (width 1),
 // or within width / 2 + 0.5 px for wider lines; none falls inside; and the silhouette is
 // complete: no gap around the circle. The sphere is fine enough (128 x 64) that its
@@ -238,16 +252,7 @@ TEST(Filters, OutlinesLieOnTheSilhouetteOfASphere) {
     Renderer r(2);
     FrameStats st;
     const Texture img = render_frame(r, scene, c, W, H, &st);
-    const double bound = width <= 1.0 ? 1.0 : width / 2.0 + 0.5;
-    int ink = 0;
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        if (px(img, x, y) != kInk) continue;
-        ++ink;
-        const double d = std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0);
-        EXPECT_LE(std::abs(d - R), bound) << "width " << width << ": line pixel " << x << "," << y << " is "
-                                          << d - R << " px from the silhouette";
-      }
+    const int ink = ink_near_circle(img, R, width <= 1.0 ? 1.0 : width / 2.0 + 0.5);
     // About the circumference times the width: the lines are there and not doubled.
     EXPECT_GT(ink, int(2.0 * 3.14159 * R * width * 0.7)) << "width " << width;
     EXPECT_LT(ink, int(2.0 * 3.14159 * R * (width + 1.0) * 1.3)) << "width " << width;
@@ -328,6 +333,56 @@ TEST(Filters, ModelColoursReplaceTheColourParameter) {
     const glm::vec4 plain = render_frame(r, front_view(m), c, 64, 64).read(36, 28);
     EXPECT_GT(coloured.g, coloured.r) << name;
     EXPECT_GT(plain.r, plain.g) << name;
+  }
+}
+
+// Under an orthographic camera the silhouette of the unit sphere is its great circle: with
+// ymag 2 its radius is a quarter of the image height. Facing uses +z, not the direction to
+// a centre of projection (with the perspective rule the lines would fall inside).
+TEST(Filters, OutlinesUnderAnOrthographicCamera) {
+  const Mesh m = sphere(128, 64);
+  const int W = 240, H = 240;
+  FrameScene scene = front_view(m);
+  scene.camera.orthographic = true;
+  scene.camera.ortho_half_height = 2.0f;
+  const double R = H / 4.0;
+  FilterChain c = FilterChain::parse("diffuse+outlines");
+  c.set("outlines.line_width=1");
+  Renderer r(2);
+  const Texture img = render_frame(r, scene, c, W, H);
+  EXPECT_GT(ink_near_circle(img, R, 1.0), int(2.0 * 3.14159 * R * 0.7));
+}
+
+// A base colour texture reaches the surface filters (the BoxTextured logo: blue and green
+// on grey), and --no-model-colors draws the filter's own colour instead.
+TEST(Filters, BaseColourTextureIsDrawn) {
+  const std::string file = std::string(CROSSHATCH_SOURCE_DIR) + "/../shared/models/BoxTextured/glTF/BoxTextured.gltf";
+  if (!std::ifstream(file)) GTEST_SKIP() << "needs " << file << " (not in a user's clone)";
+  const Mesh box = load_gltf(file).merged();
+  FrameScene s;
+  s.mesh = &box;
+  s.camera = orbit_camera(box, 1.0f);
+  Renderer r(2);
+  for (const char* name : {"diffuse", "toon", "gooch"}) {
+    FilterChain c = FilterChain::parse(name);
+    c.set("toon.rim=false");  // a cube's side faces are all rim
+    const Texture textured = render_frame(r, s, c, 128, 128);
+    c.model_colors = false;
+    const Texture plain = render_frame(r, s, c, 128, 128);
+    int bluish = 0, greenish = 0, plain_bluish = 0, differ = 0;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        const glm::vec4 t = textured.read(x, y), p = plain.read(x, y);
+        bluish += t.b > t.r + 0.15f;
+        greenish += t.g > std::max(t.r, t.b) + 0.03f;
+        plain_bluish += p.b > p.r + 0.15f;
+        differ += glm::length(t - p) > 0.1f;
+      }
+    EXPECT_GT(differ, 2000) << name;
+    if (std::string(name) == "gooch") continue;  // its cool and warm tones tint everything
+    EXPECT_GT(bluish, 200) << name;
+    EXPECT_GT(greenish, 200) << name;
+    EXPECT_EQ(plain_bluish, 0) << name;
   }
 }
 
