@@ -210,6 +210,12 @@ const unsigned char* view_span(const Ctx& cx, int view, uint64_t offset, uint64_
                 " is past the end of buffer " + std::to_string(bv.buffer) + " (" + std::to_string(bsize) + " bytes)",
             vw);
   }
+  // glTF 2.0 §5.11: byteStride in [4, 252], a multiple of 4, and no greater than the view.
+  if (bv.byteStride && (bv.byteStride < 4 || bv.byteStride > 252 || bv.byteStride % 4 != 0 || bv.byteStride > bv.byteLength)) {
+    cx.fail("byteStride " + std::to_string(bv.byteStride) + " is outside 4..252, not a multiple of 4, or greater than byteLength " +
+                std::to_string(bv.byteLength),
+            vw + "/byteStride");
+  }
   const uint64_t s = bv.byteStride ? bv.byteStride : (stride ? stride : elem);
   if (bv.byteStride && (bv.byteStride < elem || bv.byteStride > 252 || bv.byteStride % 4 != 0)) {
     cx.fail("byteStride " + std::to_string(bv.byteStride) + " is invalid for elements of " + std::to_string(elem) +
@@ -418,7 +424,14 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
     const std::vector<double> ix = read_accessor(cx, p.indices, TINYGLTF_TYPE_SCALAR,
                                                  {UB, US, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT}, where + "/indices");
     idx.resize(ix.size());
+    // glTF 2.0 §3.7.2.1: indices must not hold the primitive restart value of their type
+    // (GL would cut the strip there; glTF forbids it).
+    const int ict = m.accessors[static_cast<size_t>(p.indices)].componentType;
+    const double restart = ict == UB ? 255.0 : ict == US ? 65535.0 : 4294967295.0;
     for (size_t i = 0; i < ix.size(); ++i) {
+      if (ix[i] == restart) {
+        cx.fail("index " + std::to_string(i) + " is the primitive restart value " + std::to_string(uint64_t(restart)), where + "/indices");
+      }
       if (ix[i] >= double(nv)) {
         cx.fail("index " + std::to_string(static_cast<uint64_t>(ix[i])) + " at position " + std::to_string(i) +
                     " is out of range for " + std::to_string(nv) + " vertices",
@@ -444,6 +457,13 @@ void add_primitive(const Ctx& cx, GltfScene& scene, int mesh_index, int prim_ind
         tri.insert(tri.end(), {idx[0], idx[k + 1], idx[k + 2]});
       }
     }
+  }
+  // Triangles with a repeated index draw nothing: unusual, not broken (a warning).
+  size_t degenerate = 0;
+  for (size_t t = 0; t + 2 < tri.size(); t += 3) degenerate += tri[t] == tri[t + 1] || tri[t + 1] == tri[t + 2] || tri[t] == tri[t + 2];
+  if (degenerate) {
+    scene.warnings.push_back(std::to_string(degenerate) + " of " + std::to_string(tri.size() / 3) +
+                             " triangles repeat an index and draw nothing (" + where + ")");
   }
   // A mirroring transform turns counter-clockwise into clockwise: flip back.
   if (glm::determinant(glm::dmat3(world)) < 0.0) {
@@ -680,6 +700,14 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits, const Glt
   }
   Ctx cx{path, &model, &limits};
   GltfScene scene;
+  // Every image must have resolved to data (tinygltf skips a missing file silently).
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    const tinygltf::Image& img = model.images[i];
+    if (img.image.empty() && img.bufferView < 0) {
+      cx.fail("image " + (img.uri.rfind("data:", 0) == 0 ? std::string("data: URI") : "'" + img.uri + "'") + " was not found or is empty",
+              "/images/" + std::to_string(i) + "/uri");
+    }
+  }
   std::vector<Ctx::UvTransform> uv_transforms;
   load_materials(cx, scene, uv_transforms);
   cx.materials = &scene.materials;
@@ -726,6 +754,13 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits, const Glt
   for (size_t i = 0; i < model.extensionsRequired.size(); ++i) {
     const std::string& x = model.extensionsRequired[i];
     if (!supported.count(x)) cx.fail("required extension " + x + " is not supported", "/extensionsRequired/" + std::to_string(i));
+  }
+  // Used (not required) extensions we do not implement: drawn without them, said once each.
+  for (const std::string& x : model.extensionsUsed) {
+    if (supported.count(x)) continue;
+    const bool instancing = x == "EXT_mesh_gpu_instancing";
+    scene.warnings.push_back("extension " + x + " is ignored" +
+                             (instancing ? " (each node's mesh is drawn once, not per instance)" : ""));
   }
   if (!model.skins.empty()) scene.warnings.push_back("skins are ignored (the bind pose is drawn)");
   if (!model.animations.empty()) scene.warnings.push_back("animations are ignored");

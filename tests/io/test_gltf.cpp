@@ -3,6 +3,7 @@
 // Suzanne), and every malformed file in ../shared/invalid gives one clear line or loads
 // with a warning, never a crash. Tests that need ../shared say so and skip without it.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <array>
@@ -299,8 +300,16 @@ TEST(Gltf, EveryInvalidFileGivesOneLineOrAWarning) {
     const std::string ext = e.path().extension().string();
     if (!e.is_regular_file() || (ext != ".gltf" && ext != ".glb")) continue;
     ++files;
+    // The glTF-Validator's report beside the file: a file it finds errors in (severity 0)
+    // must be refused, not loaded.
+    int validator_errors = 0;
+    if (std::ifstream report(e.path().string() + ".report.json"); report) {
+      const nlohmann::json j = nlohmann::json::parse(report, nullptr, false);
+      if (!j.is_discarded()) validator_errors = j["issues"].value("numErrors", 0);
+    }
     try {
       const GltfScene s = load_gltf(e.path().string());
+      EXPECT_EQ(validator_errors, 0) << e.path() << " loaded, but the glTF-Validator reports " << validator_errors << " errors";
       // Loaded: it must be usable — every index in range, every position finite.
       for (const ScenePrimitive& p : s.primitives) {
         for (uint32_t i : p.mesh.indices) ASSERT_LT(i, p.mesh.positions.size()) << e.path();
