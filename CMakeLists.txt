@@ -32,6 +32,7 @@ target_compile_options(crosshatch_flags INTERFACE
   $<$<CONFIG:Release>:-O3>)
 
 add_subdirectory(rasterizer)
+add_subdirectory(rasterizer/reference)
 add_subdirectory(io)
 add_subdirectory(npr)
 add_subdirectory(apps)

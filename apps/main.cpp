@@ -27,6 +27,7 @@
 #include "io/teapot.h"
 #include "io/torus.h"
 #include "npr/frame.h"
+#include "npr/verify.h"
 #include "rasterizer/renderer.h"
 
 namespace {
@@ -145,14 +146,57 @@ std::string filters_help() {
   return out;
 }
 
-int render(RenderOptions& o) {
-  int w = 0, h = 0;
-  parse_size(o.size, w, h);
+// The scene, camera and renderer options render and verify share: checked before anything
+// is loaded.
+void check_scene_options(RenderOptions& o) {
   if (!o.scene_option.empty()) o.scene = o.scene_option;
   if (o.path != "simd" && o.path != "scalar") throw xh::Error("--path '" + o.path + "': expected simd or scalar");
   if (!(o.fov > 1.0f && o.fov < 179.0f)) throw xh::Error("--fov " + std::to_string(o.fov) + " is outside (1, 179) degrees");
   if (!(o.distance >= 0.0f && o.distance <= 1000.0f)) throw xh::Error("--distance " + std::to_string(o.distance) + " is outside [0, 1000] radii");
   if (!(std::abs(o.elevation) <= 90.0f) || !std::isfinite(o.azimuth)) throw xh::Error("--elevation must be in [-90, 90] and --azimuth finite");
+  if (o.normals != "auto" && o.normals != "smooth" && o.normals != "flat" && o.normals != "crease") {
+    throw xh::Error("--normals '" + o.normals + "': expected auto, smooth, flat or crease");
+  }
+  if (!(o.crease_angle >= 0.0f && o.crease_angle <= 180.0f)) throw xh::Error("--crease-angle " + std::to_string(o.crease_angle) + " is outside [0, 180] degrees");
+  if (o.camera != "auto" && o.camera != "orbit" &&
+      (o.camera.empty() || o.camera.size() > 6 || o.camera.find_first_not_of("0123456789") != std::string::npos)) {
+    throw xh::Error("--camera '" + o.camera + "': expected auto, orbit or a glTF camera number");
+  }
+}
+
+// The loaded scene and its camera for a w x h image.
+struct SceneSetup {
+  LoadedScene loaded;
+  xh::FrameScene scene;
+};
+
+void setup_scene(const RenderOptions& o, int w, int h, SceneSetup& out) {
+  int camera_index = -1;  // a glTF camera, or -1: orbit
+  const bool orbit = o.camera == "orbit" || (o.camera == "auto" && o.orbit_given);
+  if (o.camera != "auto" && o.camera != "orbit") camera_index = std::stoi(o.camera);
+  const bool torus = o.scene.rfind("torus:", 0) == 0;
+  out.loaded = load_scene(o.scene, o.gltf_scene, o.normals, o.crease_angle);
+  const xh::Mesh& mesh = out.loaded.mesh;
+  const std::vector<xh::GltfCamera>& cameras = out.loaded.cameras;
+  if (camera_index >= int(cameras.size())) {
+    throw xh::Error("--camera " + o.camera + ": the scene has " + std::to_string(cameras.size()) + " cameras");
+  }
+  if (o.camera == "auto" && !orbit && !cameras.empty()) camera_index = 0;
+  xh::FrameScene& scene = out.scene;
+  scene.mesh = &mesh;
+  // The benchmark torus keeps the benchmark's camera and model matrix (issue 10).
+  const float aspect = float(w) / float(h);
+  scene.camera = torus ? xh::Camera{}
+                 : camera_index >= 0 ? xh::gltf_camera(cameras[size_t(camera_index)], mesh)
+                                     : xh::orbit_camera(mesh, aspect, o.azimuth, o.elevation, o.distance, o.fov);
+  scene.model = torus ? glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0)) : glm::mat4(1.0f);
+  scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
+}
+
+int render(RenderOptions& o) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
 
   // Every choice is checked before anything is rendered or written.
   std::vector<xh::FilterChain> chains;
@@ -183,38 +227,12 @@ int render(RenderOptions& o) {
     throw xh::Error("-o '" + o.output + "': unknown image extension (use .png, .exr, .tif, .jpg or .ppm)");
   }
 
-  if (o.normals != "auto" && o.normals != "smooth" && o.normals != "flat" && o.normals != "crease") {
-    throw xh::Error("--normals '" + o.normals + "': expected auto, smooth, flat or crease");
-  }
-  if (!(o.crease_angle >= 0.0f && o.crease_angle <= 180.0f)) throw xh::Error("--crease-angle " + std::to_string(o.crease_angle) + " is outside [0, 180] degrees");
-  int camera_index = -1;  // a glTF camera, or -1: orbit
-  const bool orbit = o.camera == "orbit" || (o.camera == "auto" && o.orbit_given);
-  if (o.camera != "auto" && o.camera != "orbit") {
-    if (o.camera.empty() || o.camera.size() > 6 || o.camera.find_first_not_of("0123456789") != std::string::npos) {
-      throw xh::Error("--camera '" + o.camera + "': expected auto, orbit or a glTF camera number");
-    }
-    camera_index = std::stoi(o.camera);
-  }
-
-  const bool torus = o.scene.rfind("torus:", 0) == 0;
-  const LoadedScene loaded = load_scene(o.scene, o.gltf_scene, o.normals, o.crease_angle);
-  const xh::Mesh& mesh = loaded.mesh;
-  if (camera_index >= int(loaded.cameras.size())) {
-    throw xh::Error("--camera " + o.camera + ": the scene has " + std::to_string(loaded.cameras.size()) + " cameras");
-  }
-  if (o.camera == "auto" && !orbit && !loaded.cameras.empty()) camera_index = 0;
+  SceneSetup setup;
+  setup_scene(o, w, h, setup);
+  const xh::Mesh& mesh = setup.loaded.mesh;
+  const xh::FrameScene& scene = setup.scene;
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
-
-  xh::FrameScene scene;
-  scene.mesh = &mesh;
-  // The benchmark torus keeps the benchmark's camera and model matrix (issue 10).
-  const float aspect = float(w) / float(h);
-  scene.camera = torus ? xh::Camera{}
-                 : camera_index >= 0 ? xh::gltf_camera(loaded.cameras[size_t(camera_index)], mesh)
-                                     : xh::orbit_camera(mesh, aspect, o.azimuth, o.elevation, o.distance, o.fov);
-  scene.model = torus ? glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0)) : glm::mat4(1.0f);
-  scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
 
   std::vector<xh::Texture> images;
   xh::FrameCache cache;  // targets reused from one chain to the next
@@ -302,39 +320,83 @@ int info(const std::string& scene, const std::string& gltf_scene) {
   return 0;
 }
 
+// crosshatch verify: the frame's visibility and outlines against Embree ray casts.
+int verify(RenderOptions& o) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
+  xh::FilterChain c = xh::FilterChain::parse("diffuse+outlines");
+  for (const std::string& a : o.sets) {
+    if (a.rfind("outlines.", 0) != 0) throw xh::Error("--set '" + a + "': verify takes only outlines parameters");
+    c.set(a);
+  }
+  if (o.line_width_given) c.set("outlines.line_width=" + std::to_string(o.line_width));
+  std::filesystem::create_directories(o.output);
+  SceneSetup setup;
+  setup_scene(o, w, h, setup);
+  xh::Renderer renderer(o.threads);
+  if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
+  const xh::VerifyReport rep = xh::verify_frame(renderer, setup.scene, w, h, c.outline);
+  const std::string vis = (std::filesystem::path(o.output) / "visibility.png").string();
+  const std::string lines = (std::filesystem::path(o.output) / "outlines.png").string();
+  xh::write_image(rep.visibility.image, vis);
+  xh::write_image(rep.outlines.image, lines);
+  std::printf("crosshatch verify: %s %dx%d, %zu triangles, %d threads\n", o.scene.c_str(), w, h,
+              setup.loaded.mesh.triangle_count(), renderer.threads());
+  std::printf("  visibility: %s\n    -> %s (grey: agree, yellow: edge tie, blue: depth tie, red: error)\n",
+              rep.visibility.summary().c_str(), vis.c_str());
+  std::printf("  outlines: %s\n    -> %s (black: line, red: false, magenta: stray, green: missing)\n",
+              rep.outlines.summary().c_str(), lines.c_str());
+  if (!rep.ok()) {
+    std::fprintf(stderr, "crosshatch: verify: %llu pixels where the rasterizer and the ray casts disagree (see %s)\n",
+                 static_cast<unsigned long long>(rep.visibility.errors), vis.c_str());
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
+
+// The scene, camera and renderer options of render and verify.
+struct SceneOptionHandles {
+  std::vector<CLI::Option*> orbit;
+  CLI::Option* line_width = nullptr;
+};
+
+SceneOptionHandles add_scene_options(CLI::App* cmd, RenderOptions& ro) {
+  SceneOptionHandles h;
+  cmd->add_option("scene", ro.scene, "teapot (default), teapot:N (subdivisions), torus:NUxNV, or a .gltf/.glb file");
+  cmd->add_option("--scene", ro.scene_option, "the same as SCENE");
+  cmd->add_option("--size", ro.size, "image size WxH")->capture_default_str();
+  cmd->add_option("--threads", ro.threads, "worker threads (0 = all hardware threads)")->check(CLI::Range(0, 256))->capture_default_str();
+  cmd->add_option("--path", ro.path, "shading path: simd (fast) or scalar (reference)")->capture_default_str();
+  cmd->add_option("--camera", ro.camera,
+                  "auto (the glTF file's first camera if it has one and no orbit option is given, else orbit), "
+                  "orbit, or N (the file's camera N, see crosshatch info)")
+      ->capture_default_str();
+  h.orbit = {cmd->add_option("--azimuth", ro.azimuth, "orbit camera azimuth around the scene, degrees")->capture_default_str(),
+             cmd->add_option("--elevation", ro.elevation, "orbit camera elevation, degrees in [-90, 90]")->capture_default_str(),
+             cmd->add_option("--distance", ro.distance, "orbit camera distance in scene radii (0: fit the view)")->capture_default_str(),
+             cmd->add_option("--fov", ro.fov, "orbit camera vertical field of view, degrees")->capture_default_str()};
+  cmd->add_option("--gltf-scene", ro.gltf_scene, "the glTF scene to draw: its number or name (default: the file's default scene)");
+  cmd->add_option("--normals", ro.normals,
+                  "auto (the file's; generated where it has none), smooth, flat, or crease (generated with --crease-angle)")
+      ->capture_default_str();
+  cmd->add_option("--crease-angle", ro.crease_angle, "generated normals: faces further apart than this keep a hard edge, degrees")
+      ->capture_default_str();
+  cmd->add_option("--set", ro.sets, "FILTER.NAME=VALUE: set a filter parameter (repeatable)");
+  h.line_width = cmd->add_option("--line-width", ro.line_width, "the same as --set outlines.line_width=PX");
+  return h;
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"Crosshatch: a deterministic CPU reference renderer for NPR filters"};
   app.require_subcommand(1);
   RenderOptions ro;
   CLI::App* render_cmd = app.add_subcommand("render", "render a scene with a chain of filters");
-  render_cmd->add_option("scene", ro.scene, "teapot (default), teapot:N (subdivisions), torus:NUxNV, or a .gltf/.glb file");
-  render_cmd->add_option("--scene", ro.scene_option, "the same as SCENE");
+  const SceneOptionHandles render_handles = add_scene_options(render_cmd, ro);
   render_cmd->add_option("--filter", ro.filter, "filters joined by + (see the list below)")->capture_default_str();
-  render_cmd->add_option("--set", ro.sets, "FILTER.NAME=VALUE: set a filter parameter (repeatable)");
   render_cmd->add_flag("--outlines", ro.outlines, "add the outlines filter to the chain");
-  CLI::Option* line_width = render_cmd->add_option("--line-width", ro.line_width, "the same as --set outlines.line_width=PX");
-  render_cmd->add_option("--size", ro.size, "image size WxH")->capture_default_str();
-  render_cmd->add_option("--threads", ro.threads, "worker threads (0 = all hardware threads)")
-      ->check(CLI::Range(0, 256))
-      ->capture_default_str();
-  render_cmd->add_option("--path", ro.path, "shading path: simd (fast) or scalar (reference)")->capture_default_str();
-  render_cmd->add_option("--camera", ro.camera,
-                         "auto (the glTF file's first camera if it has one and no orbit option is given, else orbit), "
-                         "orbit, or N (the file's camera N, see crosshatch info)")
-      ->capture_default_str();
-  CLI::Option* orbit_opts[] = {
-      render_cmd->add_option("--azimuth", ro.azimuth, "orbit camera azimuth around the scene, degrees")->capture_default_str(),
-      render_cmd->add_option("--elevation", ro.elevation, "orbit camera elevation, degrees in [-90, 90]")->capture_default_str(),
-      render_cmd->add_option("--distance", ro.distance, "orbit camera distance in scene radii (0: fit the view)")->capture_default_str(),
-      render_cmd->add_option("--fov", ro.fov, "orbit camera vertical field of view, degrees")->capture_default_str()};
-  render_cmd->add_option("--gltf-scene", ro.gltf_scene, "the glTF scene to draw: its number or name (default: the file's default scene)");
-  render_cmd->add_option("--normals", ro.normals,
-                         "auto (the file's; generated where it has none), smooth, flat, or crease (generated with --crease-angle)")
-      ->capture_default_str();
-  render_cmd->add_option("--crease-angle", ro.crease_angle, "generated normals: faces further apart than this keep a hard edge, degrees")
-      ->capture_default_str();
   render_cmd->add_option("--light", ro.light, "light direction X,Y,Z in world space (the seed's l_dir)")->capture_default_str();
   render_cmd->add_option("--background", ro.background, "background colour R,G,B in [0, 1]")->capture_default_str();
   render_cmd->add_flag("--no-model-colors", ro.no_model_colors,
@@ -343,6 +405,12 @@ int main(int argc, char** argv) {
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
   render_cmd->footer(filters_help());
+  RenderOptions vo;
+  vo.output = "verify";
+  CLI::App* verify_cmd = app.add_subcommand(
+      "verify", "check the frame's visibility and outlines against Embree ray casts; exit 1 if any pixel disagrees");
+  const SceneOptionHandles verify_handles = add_scene_options(verify_cmd, vo);
+  verify_cmd->add_option("-o,--output", vo.output, "folder for visibility.png and outlines.png")->capture_default_str();
   std::string info_scene, info_gltf_scene;
   CLI::App* info_cmd = app.add_subcommand("info", "print what a scene holds: meshes, triangles, materials, textures, bounds, cameras, warnings");
   info_cmd->add_option("scene", info_scene, "teapot, teapot:N, torus:NUxNV, or a .gltf/.glb file")->required();
@@ -358,9 +426,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    ro.line_width_given = line_width->count() > 0;
-    for (CLI::Option* opt : orbit_opts) ro.orbit_given = ro.orbit_given || opt->count() > 0;
+    auto given = [](const SceneOptionHandles& h, RenderOptions& o) {
+      o.line_width_given = h.line_width->count() > 0;
+      for (CLI::Option* opt : h.orbit) o.orbit_given = o.orbit_given || opt->count() > 0;
+    };
+    given(render_handles, ro);
+    given(verify_handles, vo);
     if (render_cmd->parsed()) return render(ro);
+    if (verify_cmd->parsed()) return verify(vo);
     if (info_cmd->parsed()) return info(info_scene, info_gltf_scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "crosshatch: %s\n", e.what());

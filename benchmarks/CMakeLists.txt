@@ -11,3 +11,6 @@ target_link_libraries(bench_post PRIVATE crosshatch_rasterizer benchmark::benchm
 add_executable(bench_filters bench_filters.cpp)
 target_include_directories(bench_filters PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_filters PRIVATE crosshatch_io crosshatch_npr benchmark::benchmark crosshatch_flags)
+add_executable(bench_verify bench_verify.cpp)
+target_include_directories(bench_verify PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_verify PRIVATE crosshatch_io crosshatch_npr crosshatch_reference benchmark::benchmark crosshatch_flags)

@@ -3,6 +3,7 @@
 add_library(crosshatch_npr
   frame.cpp
   params.cpp
-  tonal_art_map.cpp)
+  tonal_art_map.cpp
+  verify.cpp)
 target_include_directories(crosshatch_npr PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosshatch_npr PUBLIC crosshatch_rasterizer crosshatch_io PRIVATE crosshatch_flags)
+target_link_libraries(crosshatch_npr PUBLIC crosshatch_rasterizer crosshatch_io crosshatch_reference PRIVATE crosshatch_flags)

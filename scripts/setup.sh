@@ -9,6 +9,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   # core: maths, threads
   libglm-dev libtbb-dev
+  # reference visibility: Embree 3 ray casts
+  libembree-dev
   # apps: command-line parsing
   libcli11-dev
   # io: glTF

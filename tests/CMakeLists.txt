@@ -17,7 +17,8 @@ add_executable(crosshatch_tests
   io/test_gltf.cpp
   io/test_image.cpp
   io/test_normals.cpp
-  npr/test_filters.cpp)
+  npr/test_filters.cpp
+  npr/test_verify.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
 target_compile_definitions(crosshatch_tests PRIVATE CROSSHATCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
@@ -86,3 +87,10 @@ shared_cli_test(cli.bad_gltf_scene crosshatch render ${SHARED_MODELS}/MultipleSc
 if(EXISTS ${SHARED_MODELS})
   set_tests_properties(cli.bad_gltf_scene PROPERTIES WILL_FAIL TRUE)
 endif()
+
+# crosshatch verify (issue 7): the teapot's visibility and outlines agree with Embree.
+add_test(NAME cli.verify_teapot COMMAND crosshatch verify --size 160x120 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_verify)
+set_tests_properties(cli.verify_teapot PROPERTIES PASS_REGULAR_EXPRESSION " 0 errors")
+shared_cli_test(cli.verify_duck_camera crosshatch verify ${SHARED_MODELS}/Duck/glTF/Duck.gltf --size 160x120 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_verify_duck)
+add_test(NAME cli.verify_bad_set COMMAND crosshatch verify --set toon.num_divisions=3 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_verify_bad)
+set_tests_properties(cli.verify_bad_set PROPERTIES WILL_FAIL TRUE)
