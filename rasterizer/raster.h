@@ -544,6 +544,9 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
       const int64_t num = av * du + (uc - au) * dv, den = du * kSubpixels;
       int64_t q = num / den;
       if ((num % den != 0) && ((num < 0) != (den < 0))) --q;
+      // Exactly on a pixel boundary: GL's perturbation of the endpoints by (-e, -e^2)
+      // (diamond_exit) puts the line just below it, in pixel q - 1.
+      if (num % den == 0) --q;
       const int64_t vc = q * kSubpixels + kSubpixels / 2;
       if (!(xm ? diamond_exit(t, uc, vc) : diamond_exit(t, vc, uc))) continue;
       lo[c] = std::max<int64_t>(q - below, v0);

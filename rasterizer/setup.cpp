@@ -364,33 +364,62 @@ void bin(const SetupTri& t, const SetupParams& sp, Chunk& chunk, Keep keep) {
 
 }  // namespace
 
+namespace {
+
+// n + a e + b e^2 for an infinitesimal e > 0: GL's perturbation of line endpoints.
+struct Perturbed {
+  int64_t n = 0, a = 0, b = 0;
+};
+
+// Sign of (p / m) - (q / k) for m, k > 0, lexicographically over the orders of e.
+int compare(const Perturbed& p, int64_t m, const Perturbed& q, int64_t k) {
+  const int64_t d0 = p.n * k - q.n * m;
+  if (d0 != 0) return d0 < 0 ? -1 : 1;
+  const int64_t d1 = p.a * k - q.a * m;
+  if (d1 != 0) return d1 < 0 ? -1 : 1;
+  const int64_t d2 = p.b * k - q.b * m;
+  return d2 < 0 ? -1 : d2 > 0 ? 1 : 0;
+}
+
+int sign(const Perturbed& p) { return p.n != 0 ? (p.n < 0 ? -1 : 1) : p.a != 0 ? (p.a < 0 ? -1 : 1) : (p.b < 0 ? -1 : p.b > 0); }
+
+}  // namespace
+
 bool diamond_exit(const SetupTri& t, int64_t xc, int64_t yc) {
   // Inside the open diamond: s1 (x - xc) + s2 (y - yc) < 1/2 for all four sign pairs, with
   // (x, y) = a + t d. Each is c + t e < H: an upper bound on t where e > 0, a lower one
   // where e < 0. Bounds are fractions n / m with m > 0, compared by cross-multiplying
   // (|n|, |m| < 2^27: the products fit 64 bits).
+  //
+  // GL 4.5 §14.5.1 settles a segment through a diamond's corner or along its edge by
+  // perturbing both endpoints by (-e, -e^2), e infinitesimal: the constraint becomes
+  // t e < H - c + s1 e + s2 e^2, and every bound carries those orders of e. Without it a
+  // vertical line exactly on a pixel boundary touches only diamond corners and produces
+  // no fragment at all.
   constexpr int64_t H = kSubpixels / 2;
-  int64_t lo_n = 0, lo_m = 0, hi_n = 0, hi_m = 0;
+  Perturbed lo, hi;
+  int64_t lo_m = 0, hi_m = 0;
   bool have_lo = false, have_hi = false;
   for (int s1 = -1; s1 <= 1; s1 += 2) {
     for (int s2 = -1; s2 <= 1; s2 += 2) {
       const int64_t c = s1 * (t.lx - xc) + s2 * (t.ly - yc);
       const int64_t e = s1 * int64_t(t.ldx) + s2 * int64_t(t.ldy);
-      const int64_t n = H - c;  // t e < n
+      const Perturbed n{H - c, s1, s2};  // t e < n
       if (e == 0) {
-        if (n <= 0) return false;
+        if (sign(n) <= 0) return false;
       } else if (e > 0) {
-        if (!have_hi || n * hi_m < hi_n * e) { hi_n = n; hi_m = e; have_hi = true; }
+        if (!have_hi || compare(n, e, hi, hi_m) < 0) { hi = n; hi_m = e; have_hi = true; }
       } else {
-        const int64_t ln = -n, lm = -e;  // t > ln / lm
-        if (!have_lo || ln * lo_m > lo_n * lm) { lo_n = ln; lo_m = lm; have_lo = true; }
+        const Perturbed ln{-n.n, -n.a, -n.b};  // t > ln / lm
+        const int64_t lm = -e;
+        if (!have_lo || compare(ln, lm, lo, lo_m) > 0) { lo = ln; lo_m = lm; have_lo = true; }
       }
     }
   }
   if (!have_lo || !have_hi) return false;  // only a zero-length segment: never set up
   // The segment enters and leaves the interior (lo < hi), and leaves it within the
   // segment: 0 < hi <= 1 (an end point inside the diamond does not exit it).
-  return lo_n * hi_m < hi_n * lo_m && hi_n > 0 && hi_n <= hi_m;
+  return compare(lo, lo_m, hi, hi_m) < 0 && sign(hi) > 0 && compare(hi, hi_m, Perturbed{1, 0, 0}, 1) <= 0;
 }
 
 void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "io/gltf.h"
 #include "io/teapot.h"
 #include "npr/verify.h"
+#include "rasterizer/adjacency.h"
 
 namespace xh {
 namespace {
@@ -34,7 +36,9 @@ void check(const std::string& what, const Mesh& m, const Camera& cam, bool cull,
   EXPECT_EQ(rep.visibility.errors, 0u) << what;
   EXPECT_EQ(rep.visibility.depth_errors, 0u) << what;
   EXPECT_GT(rep.visibility.covered, uint64_t(w) * uint64_t(h) / 20) << what << ": the model is in view";
-  EXPECT_LT(double(rep.visibility.edge_ties + rep.visibility.depth_ties), 0.005 * double(rep.visibility.covered)) << what;
+  // Fill-rule ties below 0.5% of the covered pixels. Depth ties (coplanar surfaces, as in
+  // BoxAnimated's two boxes) are the model's and have no bound.
+  EXPECT_LT(double(rep.visibility.edge_ties), 0.005 * double(rep.visibility.covered)) << what;
   EXPECT_GT(rep.outlines.visible_samples, 100u) << what;
   EXPECT_LE(double(rep.outlines.missing), kMaxMissingShare * double(rep.outlines.visible_samples)) << what;
   EXPECT_LE(double(rep.outlines.false_pixels + rep.outlines.stray_pixels), kMaxFalseShare * double(rep.outlines.line_pixels))
@@ -52,15 +56,40 @@ TEST(Verify, TeapotAtSeveralCameras) {
   check("teapot, near plane cutting", m, near_cut, false);
 }
 
-TEST(Verify, SharedModels) {
-  const std::string dir = std::string(CROSSHATCH_SOURCE_DIR) + "/../shared/models/";
-  if (!std::ifstream(dir + "Suzanne/glTF/Suzanne.gltf")) GTEST_SKIP() << "needs " << dir << " (not in a user's clone)";
-  for (const char* f : {"Suzanne/glTF/Suzanne.gltf", "Duck/glTF/Duck.gltf", "Teapot/teapot.glb"}) {
-    Mesh m = load_gltf(dir + f).merged();
+// Every shared model (one container of each; Draco is refused, not drawn), from the front,
+// from above with back faces culled, and with its own glTF camera where it has one.
+TEST(Verify, EverySharedModel) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(CROSSHATCH_SOURCE_DIR) / "../shared/models";
+  if (!fs::exists(dir)) GTEST_SKIP() << "needs " << dir << " (not in a user's clone)";
+  int models = 0;
+  for (const auto& folder : fs::directory_iterator(dir)) {
+    if (!folder.is_directory() || folder.path().filename() == "LICENSES") continue;
+    fs::path file;
+    for (const char* sub : {"glTF", "glTF-Binary", "glTF-Embedded", "glTF-Quantized", "."}) {
+      if (!fs::exists(folder.path() / sub)) continue;
+      for (const auto& f : fs::directory_iterator(folder.path() / sub)) {
+        const std::string ext = f.path().extension().string();
+        if (file.empty() && (ext == ".gltf" || ext == ".glb")) file = f.path();
+      }
+      if (!file.empty()) break;
+    }
+    if (file.empty()) continue;
+    const GltfScene g = load_gltf(file.string());
+    Mesh m = g.merged();
+    if (m.indices.empty()) continue;  // points and lines only
     if (m.normals.empty()) generate_normals(m, 60.0f);
-    check(std::string(f) + " front", m, orbit_camera(m, 4.0f / 3.0f, 0.0f, 0.0f), false);
-    check(std::string(f) + " above, culled", m, orbit_camera(m, 4.0f / 3.0f, 140.0f, 50.0f), true);
+    const std::string name = folder.path().filename().string();
+    ++models;
+    // Back faces are culled only on closed meshes (an open one shows its inside).
+    std::vector<uint32_t> adj;
+    const bool closed = build_adjacency(m.indices, m.positions, adj).border_edges == 0;
+    // Off-axis: head-on, a box's face diagonals run through pixel centres (all ties).
+    check(name + " front", m, orbit_camera(m, 4.0f / 3.0f, 12.0f, 8.0f), false);
+    check(name + " above" + (closed ? ", culled" : ""), m, orbit_camera(m, 4.0f / 3.0f, 140.0f, 50.0f), closed);
+    if (!g.cameras.empty()) check(name + " glTF camera", m, gltf_camera(g.cameras[0], m), false);
   }
+  EXPECT_GE(models, 14);
 }
 
 // The checker catches what it is for: a reference of a slightly different scene (one

@@ -84,6 +84,29 @@ TEST(Lines, DiamondExitMatchesTheReferenceSet) {
   EXPECT_GT(definite, lines * W * H - 100);
 }
 
+// A line exactly on a pixel boundary touches only the corners of the diamonds on either
+// side; GL's perturbation of the endpoints by (-e, -e^2) (§14.5.1) puts it just left of a
+// vertical boundary and just below a horizontal one, so it draws the column (row) before
+// the boundary, one fragment per pixel of its length, at every width.
+TEST(Lines, LinesOnPixelBoundariesFollowGlsPerturbation) {
+  Renderer r(2);
+  for (int width : {1, 2, 3}) {
+    CountTarget v(W, H), hz(W, H);
+    v.state.line_width = float(width);
+    hz.state.line_width = float(width);
+    draw(r, v.state, v.fb, CountProgram{}, {pv(nx(10.0), ny(5.0)), pv(nx(10.0), ny(20.0))}, Topology::lines);
+    draw(r, hz.state, hz.fb, CountProgram{}, {pv(nx(5.0), ny(30.0)), pv(nx(25.0), ny(30.0))}, Topology::lines);
+    const int below = (width - 1) / 2, above = width / 2;
+    for (int j = 0; j < H; ++j)
+      for (int i = 0; i < W; ++i) {
+        const bool in_v = j >= 5 && j < 20 && i >= 9 - below && i <= 9 + above;
+        const bool in_h = i >= 5 && i < 25 && j >= 29 - below && j <= 29 + above;
+        EXPECT_EQ(v.at(i, j) > 0.0f, in_v) << "vertical, width " << width << ", pixel " << i << "," << j;
+        EXPECT_EQ(hz.at(i, j) > 0.0f, in_h) << "horizontal, width " << width << ", pixel " << i << "," << j;
+      }
+  }
+}
+
 TEST(Lines, StripAndLoopDrawSharedVerticesOnce) {
   // An x-monotone strip: every column of it is one pixel, so no pixel is hit twice, and
   // a vertex shared by two segments is drawn by exactly one of them.
