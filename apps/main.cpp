@@ -20,6 +20,8 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <unistd.h>
 #include <string>
 
 #include "io/gltf.h"
@@ -32,9 +34,19 @@
 
 namespace {
 
+// Half the machine's memory, in MiB (at least 1 GiB).
+uint64_t default_max_memory_mib() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  const uint64_t total = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) : uint64_t(8) << 30;
+  return std::max<uint64_t>(total / 2 >> 20, 1024);
+}
+
 struct RenderOptions {
   std::string scene = "teapot";
   std::string scene_option;
+  // Resource limits, checked before anything large is allocated.
+  uint64_t max_triangles = uint64_t(1) << 26;
+  uint64_t max_memory_mib = default_max_memory_mib();
   std::string filter = "diffuse";
   std::vector<std::string> sets;
   bool outlines = false;
@@ -94,11 +106,21 @@ bool is_gltf(const std::string& scene) {
 // file's, generated with the crease angle where it has none), smooth, flat or crease
 // (generated with the crease angle even where the file has normals).
 LoadedScene load_scene(const std::string& scene, const std::string& gltf_scene, const std::string& normals,
-                       float crease_angle) {
+                       float crease_angle, uint64_t max_triangles = uint64_t(1) << 26,
+                       const std::function<void(uint64_t)>& check_triangles = {}) {
   LoadedScene out;
+  // Built-in models are checked before they are built (a glTF file's by its loader).
+  auto limit = [&](uint64_t triangles) {
+    if (triangles > max_triangles) {
+      throw xh::Error("--scene '" + scene + "': " + std::to_string(triangles) + " triangles is over --max-triangles " +
+                      std::to_string(max_triangles));
+    }
+    if (check_triangles) check_triangles(triangles);
+  };
   xh::Mesh& m = out.mesh;
   if (!gltf_scene.empty() && !is_gltf(scene)) throw xh::Error("--gltf-scene '" + gltf_scene + "' needs a .gltf/.glb scene");
   if (scene == "teapot") {
+    limit(uint64_t(32) * 2 * uint64_t(xh::kTeapotDefaultSubdivision) * uint64_t(xh::kTeapotDefaultSubdivision));
     m = xh::make_teapot();
   } else if (scene.rfind("teapot:", 0) == 0) {
     char extra = 0;
@@ -106,15 +128,19 @@ LoadedScene load_scene(const std::string& scene, const std::string& gltf_scene, 
     if (std::sscanf(scene.c_str() + 7, "%d%c", &n, &extra) != 1) {
       throw xh::Error("--scene '" + scene + "': expected teapot:N (subdivisions per patch)");
     }
+    if (n >= 1 && n <= 256) limit(uint64_t(32) * 2 * uint64_t(n) * uint64_t(n));
     m = xh::make_teapot(n);
   } else if (scene.rfind("torus:", 0) == 0) {
     int nu = 0, nv = 0;
     xh::parse_torus_size(scene.substr(6), nu, nv);
+    limit(uint64_t(nu) * uint64_t(nv) * 2);
     m = xh::make_torus(nu, nv);
   } else if (is_gltf(scene)) {
     xh::GltfOptions options;
     options.scene = gltf_scene;
-    const xh::GltfScene g = xh::load_gltf(scene, {}, options);
+    xh::GltfLimits limits;
+    limits.max_triangles = max_triangles;
+    const xh::GltfScene g = xh::load_gltf(scene, limits, options);
     for (const std::string& w : g.warnings) std::fprintf(stderr, "crosshatch: warning: %s: %s\n", scene.c_str(), w.c_str());
     out.cameras = g.cameras;
     m = g.merged();
@@ -164,18 +190,27 @@ void check_scene_options(RenderOptions& o) {
   }
 }
 
+// Refuses work estimated to need more than --max-memory, before allocating it.
+void check_memory(const RenderOptions& o, uint64_t bytes, const std::string& what) {
+  const uint64_t mib = (bytes + (1u << 20) - 1) >> 20;
+  if (mib > o.max_memory_mib) {
+    throw xh::Error(what + " needs about " + std::to_string(mib) + " MiB, over --max-memory " + std::to_string(o.max_memory_mib) +
+                    " MiB");
+  }
+}
+
 // The loaded scene and its camera for a w x h image.
 struct SceneSetup {
   LoadedScene loaded;
   xh::FrameScene scene;
 };
 
-void setup_scene(const RenderOptions& o, int w, int h, SceneSetup& out) {
+void setup_scene(const RenderOptions& o, int w, int h, SceneSetup& out, const std::function<void(uint64_t)>& check_triangles = {}) {
   int camera_index = -1;  // a glTF camera, or -1: orbit
   const bool orbit = o.camera == "orbit" || (o.camera == "auto" && o.orbit_given);
   if (o.camera != "auto" && o.camera != "orbit") camera_index = std::stoi(o.camera);
   const bool torus = o.scene.rfind("torus:", 0) == 0;
-  out.loaded = load_scene(o.scene, o.gltf_scene, o.normals, o.crease_angle);
+  out.loaded = load_scene(o.scene, o.gltf_scene, o.normals, o.crease_angle, o.max_triangles, check_triangles);
   const xh::Mesh& mesh = out.loaded.mesh;
   const std::vector<xh::GltfCamera>& cameras = out.loaded.cameras;
   if (camera_index >= int(cameras.size())) {
@@ -221,38 +256,94 @@ int render(RenderOptions& o) {
     c.model_colors = !o.no_model_colors;
     chains.push_back(c);
   }
-  if (o.all) {
-    std::filesystem::create_directories(o.output);
+  // A folder of models: each is rendered into OUT/<its path in the folder>/ (with --all)
+  // or OUT/<its path>.png; a bad file is reported and the rest go on.
+  const bool batch = std::filesystem::is_directory(o.scene);
+  if (o.all || batch) {
+    if (std::filesystem::exists(o.output) && !std::filesystem::is_directory(o.output)) {
+      throw xh::Error("-o '" + o.output + "': " + (batch ? "a folder of scenes" : "--all") + " needs an output folder");
+    }
   } else if (!xh::image_extension_supported(o.output)) {
     throw xh::Error("-o '" + o.output + "': unknown image extension (use .png, .exr, .tif, .jpg or .ppm)");
   }
 
-  SceneSetup setup;
-  setup_scene(o, w, h, setup);
-  const xh::Mesh& mesh = setup.loaded.mesh;
-  const xh::FrameScene& scene = setup.scene;
+  // Memory: the frames (the largest chain) and, with --all, every image kept for the sheet.
+  uint64_t frame_bytes = 0;
+  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  const uint64_t kept = uint64_t(chains.size()) * 4 * uint64_t(w) * uint64_t(h);
+  const std::string what = "a " + std::to_string(w) + "x" + std::to_string(h) + " frame";
+  check_memory(o, frame_bytes + kept, what);
+  auto fits = [&](uint64_t triangles) {
+    check_memory(o, frame_bytes + kept + xh::kFrameBytesPerTriangle * triangles, what + " of " + std::to_string(triangles) + " triangles");
+  };
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
+  xh::FrameCache cache;  // targets reused from one chain (and scene) to the next
 
-  std::vector<xh::Texture> images;
-  xh::FrameCache cache;  // targets reused from one chain to the next
-  for (xh::FilterChain& c : chains) {
-    xh::FrameStats st;
-    images.push_back(xh::render_frame(renderer, scene, c, w, h, &st, &cache));
-    const std::string out = o.all ? (std::filesystem::path(o.output) / (c.name() + ".png")).string() : o.output;
-    xh::write_image(images.back(), out);
-    std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %llu lines, %llu fragments, %d passes, %d threads, %s path -> %s\n",
-                o.scene.c_str(), w, h, c.name().c_str(), mesh.triangle_count(), static_cast<unsigned long long>(st.lines),
-                static_cast<unsigned long long>(st.fragments), st.passes, renderer.threads(), o.path.c_str(), out.c_str());
+  // One scene: every chain rendered first, then every file written (a scene that fails
+  // leaves no files behind).
+  auto render_scene = [&](RenderOptions& so, const std::string& output, bool quiet) {
+    SceneSetup setup;
+    setup_scene(so, w, h, setup, fits);
+    const xh::Mesh& mesh = setup.loaded.mesh;
+    fits(mesh.triangle_count());
+    std::vector<xh::Texture> images;
+    std::vector<xh::FrameStats> stats(chains.size());
+    for (size_t i = 0; i < chains.size(); ++i) images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache));
+    // Folders only now, once there is something to put in them.
+    const std::filesystem::path folder = so.all ? std::filesystem::path(output) : std::filesystem::path(output).parent_path();
+    if (!folder.empty()) std::filesystem::create_directories(folder);
+    for (size_t i = 0; i < chains.size(); ++i) {
+      const xh::FilterChain& c = chains[i];
+      const std::string out = so.all ? (std::filesystem::path(output) / (c.name() + ".png")).string() : output;
+      xh::write_image(images[i], out);
+      if (quiet) continue;
+      std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %llu lines, %llu fragments, %d passes, %d threads, %s path -> %s\n",
+                  so.scene.c_str(), w, h, c.name().c_str(), mesh.triangle_count(), static_cast<unsigned long long>(stats[i].lines),
+                  static_cast<unsigned long long>(stats[i].fragments), stats[i].passes, renderer.threads(), so.path.c_str(), out.c_str());
+    }
+    if (so.all) {
+      std::vector<std::pair<std::string, const xh::Texture*>> sheet;
+      for (size_t i = 0; i < chains.size(); ++i) sheet.emplace_back(chains[i].name(), &images[i]);
+      const std::string out = (std::filesystem::path(output) / "contact_sheet.png").string();
+      xh::write_contact_sheet(sheet, out);
+      if (!quiet) std::printf("crosshatch: contact sheet of %zu filters -> %s\n", sheet.size(), out.c_str());
+    }
+  };
+  if (!batch) {
+    render_scene(o, o.output, false);
+    return 0;
   }
-  if (o.all) {
-    std::vector<std::pair<std::string, const xh::Texture*>> sheet;
-    for (size_t i = 0; i < chains.size(); ++i) sheet.emplace_back(chains[i].name(), &images[i]);
-    const std::string out = (std::filesystem::path(o.output) / "contact_sheet.png").string();
-    xh::write_contact_sheet(sheet, out);
-    std::printf("crosshatch: contact sheet of %zu filters -> %s\n", sheet.size(), out.c_str());
+
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(o.scene, std::filesystem::directory_options::skip_permission_denied)) {
+    const std::string ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".gltf" || ext == ".glb")) files.push_back(e.path());
   }
-  return 0;
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw xh::Error("'" + o.scene + "': no .gltf or .glb files in the folder");
+  const bool tty = isatty(fileno(stderr)) != 0;
+  std::vector<std::pair<std::string, std::string>> failed;
+  for (size_t k = 0; k < files.size(); ++k) {
+    const std::filesystem::path rel = std::filesystem::relative(files[k], o.scene);
+    if (tty) std::fprintf(stderr, "\r\033[K[%zu/%zu] %s", k + 1, files.size(), rel.string().c_str());
+    RenderOptions so = o;
+    so.scene = files[k].string();
+    std::filesystem::path out = std::filesystem::path(o.output) / rel;
+    out.replace_extension(o.all ? "" : ".png");
+    try {
+      render_scene(so, out.string(), true);
+      std::printf("crosshatch: %s -> %s\n", rel.string().c_str(), out.string().c_str());
+    } catch (const std::exception& e) {
+      failed.emplace_back(rel.string(), e.what());
+      if (tty) std::fprintf(stderr, "\r\033[K");
+      std::fprintf(stderr, "crosshatch: %s\n", e.what());
+    }
+  }
+  if (tty) std::fprintf(stderr, "\r\033[K");
+  std::printf("crosshatch: %zu of %zu scenes rendered, %zu failed\n", files.size() - failed.size(), files.size(), failed.size());
+  for (const auto& [file, why] : failed) std::printf("  failed: %s: %s\n", file.c_str(), why.c_str());
+  return failed.empty() ? 0 : 1;
 }
 
 // crosshatch info SCENE: what the loader made of a scene.
@@ -331,9 +422,14 @@ int verify(RenderOptions& o) {
     c.set(a);
   }
   if (o.line_width_given) c.set("outlines.line_width=" + std::to_string(o.line_width));
+  // The frame, both id and depth buffers, two images; Embree's BVH per triangle.
+  constexpr uint64_t kVerifyBytesPerPixel = 48, kVerifyBytesPerTriangle = 400;
+  check_memory(o, kVerifyBytesPerPixel * uint64_t(w) * uint64_t(h), "verify at " + std::to_string(w) + "x" + std::to_string(h));
   std::filesystem::create_directories(o.output);
   SceneSetup setup;
   setup_scene(o, w, h, setup);
+  check_memory(o, kVerifyBytesPerPixel * uint64_t(w) * uint64_t(h) + kVerifyBytesPerTriangle * setup.loaded.mesh.triangle_count(),
+               "verify of " + std::to_string(setup.loaded.mesh.triangle_count()) + " triangles");
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
   const xh::VerifyReport rep = xh::verify_frame(renderer, setup.scene, w, h, c.outline);
@@ -386,6 +482,9 @@ SceneOptionHandles add_scene_options(CLI::App* cmd, RenderOptions& ro) {
       ->capture_default_str();
   cmd->add_option("--set", ro.sets, "FILTER.NAME=VALUE: set a filter parameter (repeatable)");
   h.line_width = cmd->add_option("--line-width", ro.line_width, "the same as --set outlines.line_width=PX");
+  cmd->add_option("--max-triangles", ro.max_triangles, "refuse scenes with more triangles")->capture_default_str();
+  cmd->add_option("--max-memory", ro.max_memory_mib, "refuse frames estimated to need more memory, MiB (default: half the machine's)")
+      ->capture_default_str();
   return h;
 }
 

@@ -130,6 +130,12 @@ void FilterChain::set(const std::string& assignment) {
   throw Error("--set '" + assignment + "': " + filter + " has no parameter '" + name + "' (it has: " + known + ")");
 }
 
+uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles) {
+  uint64_t per_pixel = kFrameBytesPerPixel + kPostBytesPerPixel * chain.post.size();
+  if (chain.has("sobel") && chain.sobel.source != 0) per_pixel += kGBufferBytesPerPixel;
+  return per_pixel * uint64_t(w) * uint64_t(h) + kFrameBytesPerTriangle * triangles;
+}
+
 Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation, float distance, float fov) {
   const auto [c, r] = bounding_sphere(m);
   Camera cam;
@@ -188,7 +194,9 @@ void FrameCache::recycle(Texture&& t) {
 
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats,
                      FrameCache* cache) {
-  if (!scene.mesh || scene.mesh->indices.empty()) throw Error("render: the scene has no triangles to draw");
+  // An empty mesh draws the background: nothing to shade is not an error here (the CLI
+  // refuses a scene file without triangles, where it is most likely a mistake).
+  if (!scene.mesh) throw Error("render: no mesh");
   FrameCache local;
   FrameCache& fc = cache ? *cache : local;
   const Mesh& mesh = *scene.mesh;

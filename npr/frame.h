@@ -118,6 +118,15 @@ class FrameCache {
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h,
                      FrameStats* stats = nullptr, FrameCache* cache = nullptr);
 
+// The memory a frame needs, so a caller can refuse a frame before allocating it. Measured
+// (peak resident size of `crosshatch render`, 1080p against 4K, teapot:48 against
+// teapot:96): 12 bytes per pixel for the surface pass (colour, depth, output), 20 more
+// with the G-buffer (Sobel on normals or depth), 4 more per post pass; about 300 bytes
+// per triangle (vertex buffer, shaded vertices, setup and bins, adjacency).
+inline constexpr uint64_t kFrameBytesPerPixel = 12, kGBufferBytesPerPixel = 20, kPostBytesPerPixel = 4;
+inline constexpr uint64_t kFrameBytesPerTriangle = 300;
+uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles);
+
 // A camera that frames the mesh's bounding sphere, from `azimuth` and `elevation` degrees
 // (0, 0: looking down -z; positive elevation from above) at `distance` radii (0: fit the
 // sphere in the view), with a vertical field of view of fov degrees.

@@ -18,7 +18,8 @@ add_executable(crosshatch_tests
   io/test_image.cpp
   io/test_normals.cpp
   npr/test_filters.cpp
-  npr/test_verify.cpp)
+  npr/test_verify.cpp
+  npr/test_hostile.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
 target_compile_definitions(crosshatch_tests PRIVATE CROSSHATCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
@@ -94,3 +95,19 @@ set_tests_properties(cli.verify_teapot PROPERTIES PASS_REGULAR_EXPRESSION " 0 er
 shared_cli_test(cli.verify_duck_camera crosshatch verify ${SHARED_MODELS}/Duck/glTF/Duck.gltf --size 160x120 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_verify_duck)
 add_test(NAME cli.verify_bad_set COMMAND crosshatch verify --set toon.num_divisions=3 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_verify_bad)
 set_tests_properties(cli.verify_bad_set PROPERTIES WILL_FAIL TRUE)
+
+# Limits and batches (issue 11): oversized work refused before allocating; a folder of
+# models renders the good ones, reports the bad ones, exits 1, and leaves no files for them.
+add_test(NAME cli.max_memory COMMAND crosshatch render --size 16384x16384 --max-memory 1000 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_big.png)
+set_tests_properties(cli.max_memory PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.max_triangles COMMAND crosshatch render --scene teapot:256 --max-triangles 1000000 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_many.png)
+set_tests_properties(cli.max_triangles PROPERTIES WILL_FAIL TRUE)
+if(EXISTS ${SHARED_MODELS})
+  set(BATCH_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_batch)
+  add_test(NAME cli.batch_folder COMMAND bash -c
+    "rm -rf '${BATCH_OUT}'; '$<TARGET_FILE:crosshatch>' render '${SHARED_MODELS}/Box' --size 48x32 -o '${BATCH_OUT}'; rc=$?; \
+     test $rc -eq 1 && test -f '${BATCH_OUT}/glTF/Box.png' && test -f '${BATCH_OUT}/glTF-Binary/Box.png' && ! test -e '${BATCH_OUT}/glTF-Draco'")
+else()
+  add_test(NAME cli.batch_folder COMMAND ${CMAKE_COMMAND} -E echo "skipped: needs ${SHARED_MODELS} (not in a user's clone)")
+  set_tests_properties(cli.batch_folder PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+endif()
