@@ -173,7 +173,7 @@ int component_bytes(int ct) {
 // signed as max(c / (2^(n-1) - 1), -1), unsigned as c / (2^n - 1)).
 double read_component(const unsigned char* p, int ct, bool normalized) {
   switch (ct) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return double(f); }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const int8_t v = static_cast<int8_t>(p[0]);
@@ -508,6 +508,28 @@ void check_required_extensions(const std::string& path, const std::vector<unsign
     json = bytes.data() + 20;
     len = clen;
   }
+  // JSON nested deeper than any glTF needs is refused before any parser sees it:
+  // tinygltf converts "extras" to its values recursively, and 100000 nested arrays
+  // overflowed the stack (tests/regressions/gltf/json_nesting_bomb.gltf, written as a fuzz seed).
+  constexpr int kMaxDepth = 256;
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < len; ++i) {
+    const unsigned char c = json[i];
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) {
+        throw Error(path + ": JSON nested deeper than " + std::to_string(kMaxDepth) + " levels (byte " + std::to_string(i) + ")");
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
   const nlohmann::json j = nlohmann::json::parse(json, json + len, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return;
   auto it = j.find("extensionsRequired");
@@ -675,19 +697,29 @@ GltfScene load_gltf(const std::string& path, const GltfLimits& limits, const Glt
   if (size > limits.max_file_bytes) {
     throw Error(path + ": file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(limits.max_file_bytes));
   }
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> bytes(size);
+  if (size && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
+    throw Error(path + ": cannot read the file");
+  }
+  return load_gltf_bytes(bytes, path, file.parent_path().string(), limits, options);
+}
+
+GltfScene load_gltf_bytes(const std::vector<unsigned char>& bytes, const std::string& path, const std::string& folder,
+                          const GltfLimits& limits, const GltfOptions& options) {
+  const uint64_t size = bytes.size();
+  if (size > limits.max_file_bytes) {
+    throw Error(path + ": file is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(limits.max_file_bytes));
+  }
   FsGuard guard;
-  guard.root = file.parent_path();
+  std::error_code ec;
+  guard.root = folder.empty() ? fs::path() : fs::weakly_canonical(folder, ec);
   guard.max_bytes = limits.max_file_bytes;
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltf::FsCallbacks{guard_exists, guard_expand, guard_read, guard_write, &guard});
   loader.SetImageLoader(keep_image, nullptr);
   tinygltf::Model model;
   std::string err, warn;
-  std::ifstream in(file, std::ios::binary);
-  std::vector<unsigned char> bytes(size);
-  if (size && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
-    throw Error(path + ": cannot read the file");
-  }
   const bool glb = size >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   check_required_extensions(path, bytes, glb);
   const std::string base = guard.root.string();

@@ -96,5 +96,9 @@ struct GltfScene {
 // Loads the chosen scene (default: the file's default scene, or scene 0, or every root
 // node when the file has no scenes).
 GltfScene load_gltf(const std::string& path, const GltfLimits& limits = {}, const GltfOptions& options = {});
+// The same from the file's bytes; `path` names it in errors, and external URIs resolve
+// inside `folder` only (empty: none resolve).
+GltfScene load_gltf_bytes(const std::vector<unsigned char>& bytes, const std::string& path, const std::string& folder,
+                          const GltfLimits& limits = {}, const GltfOptions& options = {});
 
 }  // namespace xh

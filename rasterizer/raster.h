@@ -475,14 +475,14 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
 // triangle loop keeps its own inlined copy): compile time and code size stay bounded
 // while every copy is still compiled for its instruction set.
 template <class P, bool Scalar>
-__attribute__((noinline, flatten)) void shade_block_generic(
+__attribute__((noinline)) XH_FLATTEN void shade_block_generic(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
     RasterCounters& counters) {
   shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
 }
 template <class P, bool Scalar>
-__attribute__((noinline, flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) void shade_block_avx512(
+__attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
     RasterCounters& counters) {
@@ -600,11 +600,11 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
 // time). `flatten` inlines the program's stages into each, so its lane code is compiled
 // for that ISA too. Both give the same bits: every operation is IEEE-exact per lane.
 template <class P, bool Scalar>
-__attribute__((flatten)) void raster_tile_generic(const RasterJob& job, const P& prog, int tile) {
+XH_FLATTEN void raster_tile_generic(const RasterJob& job, const P& prog, int tile) {
   raster_tile_body<P, Scalar, false>(job, prog, tile);
 }
 template <class P, bool Scalar>
-__attribute__((flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) void raster_tile_avx512(
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void raster_tile_avx512(
     const RasterJob& job, const P& prog, int tile) {
   raster_tile_body<P, Scalar, true>(job, prog, tile);
 }

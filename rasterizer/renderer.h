@@ -222,13 +222,13 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const attribs_t<P>* verts,
 }
 
 template <class P, bool Scalar>
-__attribute__((flatten)) uint64_t vertex_chunk_generic(const P& prog, const attribs_t<P>* verts,
+XH_FLATTEN uint64_t vertex_chunk_generic(const P& prog, const attribs_t<P>* verts,
                                                        const uint8_t* referenced, size_t b,
                                                        size_t e, float* pt, int stride) {
   return vertex_chunk_body<P, Scalar>(prog, verts, referenced, b, e, pt, stride);
 }
 template <class P, bool Scalar>
-__attribute__((flatten, target("avx512f,avx512bw,avx512dq,avx512vl"))) uint64_t
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN uint64_t
 vertex_chunk_avx512(const P& prog, const attribs_t<P>* verts, const uint8_t* referenced,
                     size_t b, size_t e, float* pt, int stride) {
   return vertex_chunk_body<P, Scalar>(prog, verts, referenced, b, e, pt, stride);

@@ -220,8 +220,8 @@ SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, i
   sp.vp_w = s.viewport.width;
   sp.vp_h = s.viewport.height;
   // glDepthRange values are clamped to [0, 1] (GL 4.5 §13.6.1).
-  sp.depth_near = std::clamp(s.depth_near, 0.0f, 1.0f);
-  sp.depth_far = std::clamp(s.depth_far, 0.0f, 1.0f);
+  sp.depth_near = double(std::clamp(s.depth_near, 0.0f, 1.0f));
+  sp.depth_far = double(std::clamp(s.depth_far, 0.0f, 1.0f));
   int x0 = std::max(0, s.viewport.x), y0 = std::max(0, s.viewport.y);
   int x1 = std::min(fb_width, s.viewport.x + s.viewport.width) - 1;
   int y1 = std::min(fb_height, s.viewport.y + s.viewport.height) - 1;
@@ -241,8 +241,8 @@ SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, i
   sp.offset_factor = s.offset_factor;
   sp.offset_units = s.offset_units;
   // Wide lines take the nearest whole width, at least 1 (§14.5.2.1).
-  sp.line_width = std::max(1, static_cast<int>(std::lround(s.line_width)));
-  sp.point_size = s.point_size;
+  sp.line_width = std::max(1, static_cast<int>(std::lround(double(s.line_width))));
+  sp.point_size = double(s.point_size);
   sp.stride = stride;
   sp.tiles_x = (fb_width + kTileSize - 1) / kTileSize;
   sp.tiles_y = (fb_height + kTileSize - 1) / kTileSize;

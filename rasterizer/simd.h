@@ -28,7 +28,15 @@ typedef float v16f __attribute__((vector_size(64)));
 typedef int32_t v16i __attribute__((vector_size(64)));
 }  // namespace simd_detail
 
+// XH_SANITIZE (the sanitizer presets): plain inline and no flatten, so the instrumented
+// build compiles in minutes instead of the better part of an hour; the code is the same.
+#ifdef XH_SANITIZE
+#define XH_INLINE inline
+#define XH_FLATTEN
+#else
 #define XH_INLINE inline __attribute__((always_inline))
+#define XH_FLATTEN __attribute__((flatten))
+#endif
 
 struct vmask;
 struct vint;
@@ -68,10 +76,10 @@ struct vmask {
     using simd_detail::v16i;
     const v16i w = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
     v16i t = m & w;
-    t |= __builtin_shuffle(t, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
-    t |= __builtin_shuffle(t, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
-    t |= __builtin_shuffle(t, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
-    t |= __builtin_shuffle(t, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+    t |= __builtin_shufflevector(t, t, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+    t |= __builtin_shufflevector(t, t, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+    t |= __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+    t |= __builtin_shufflevector(t, t, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
     return static_cast<uint32_t>(t[0]);
   }
   XH_INLINE static vmask from_bits(uint32_t b) {
@@ -200,12 +208,10 @@ XH_INLINE float max(float a, float b) { return a < b ? b : a; }
 
 // Horizontal and vertical neighbours inside each 2x2 quad, for dFdx / dFdy.
 XH_INLINE vfloat quad_swap_x(vfloat a) {
-  const simd_detail::v16i p = {1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14};
-  return vfloat(__builtin_shuffle(a.v, p));
+  return vfloat(__builtin_shufflevector(a.v, a.v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
 }
 XH_INLINE vfloat quad_swap_y(vfloat a) {
-  const simd_detail::v16i p = {4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11};
-  return vfloat(__builtin_shuffle(a.v, p));
+  return vfloat(__builtin_shufflevector(a.v, a.v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
 }
 
 // Number-type traits: the mask and integer types that go with a float type.
@@ -236,10 +242,10 @@ XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
 XH_INLINE bool is_zero(vint a) {
   using simd_detail::v16i;
   v16i t = a.v;
-  t |= __builtin_shuffle(t, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
-  t |= __builtin_shuffle(t, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
-  t |= __builtin_shuffle(t, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
-  t |= __builtin_shuffle(t, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+  t |= __builtin_shufflevector(t, t, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+  t |= __builtin_shufflevector(t, t, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+  t |= __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+  t |= __builtin_shufflevector(t, t, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
   return t[0] == 0;
 }
 

@@ -19,7 +19,8 @@ add_executable(crosshatch_tests
   io/test_normals.cpp
   npr/test_filters.cpp
   npr/test_verify.cpp
-  npr/test_hostile.cpp)
+  npr/test_hostile.cpp
+  test_regressions.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
 target_compile_definitions(crosshatch_tests PRIVATE CROSSHATCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

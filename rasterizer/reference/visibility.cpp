@@ -86,8 +86,8 @@ WindowTriangle window_triangle(const VisibilityScene& s, uint32_t prim, int widt
   for (int k = 0; k < 3; ++k) {
     const glm::vec4 c = s.clip[s.indices[3 * size_t(prim) + size_t(k)]];
     t.p[k] = glm::dvec3(double(c.x) * width / 2.0, double(c.y) * height / 2.0, double(c.w));
-    t.z[k] = c.z;
-    t.w[k] = c.w;
+    t.z[k] = double(c.z);
+    t.w[k] = double(c.w);
   }
   return t;
 }
