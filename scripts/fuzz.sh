@@ -18,6 +18,7 @@ for d in ../shared/models ../shared/invalid tests/regressions/gltf; do
 done
 draw_seeds=()
 if [ -d tests/regressions/draw ]; then draw_seeds+=(tests/regressions/draw); fi
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp"
 common=(-max_total_time="$secs" -timeout=10 -rss_limit_mb=4096 -artifact_prefix=fuzz/crashes/ -print_final_stats=1)
 status=0
 echo "fuzz: fuzz_gltf for ${secs} s"
