@@ -120,7 +120,7 @@ LoadedScene load_scene(const std::string& scene, const std::string& gltf_scene, 
   xh::Mesh& m = out.mesh;
   if (!gltf_scene.empty() && !is_gltf(scene)) throw xh::Error("--gltf-scene '" + gltf_scene + "' needs a .gltf/.glb scene");
   if (scene == "teapot") {
-    limit(uint64_t(32) * 2 * uint64_t(xh::kTeapotDefaultSubdivision) * uint64_t(xh::kTeapotDefaultSubdivision));
+    limit(xh::teapot_triangle_count());
     m = xh::make_teapot();
   } else if (scene.rfind("teapot:", 0) == 0) {
     char extra = 0;
@@ -128,7 +128,7 @@ LoadedScene load_scene(const std::string& scene, const std::string& gltf_scene, 
     if (std::sscanf(scene.c_str() + 7, "%d%c", &n, &extra) != 1) {
       throw xh::Error("--scene '" + scene + "': expected teapot:N (subdivisions per patch)");
     }
-    if (n >= 1 && n <= 256) limit(uint64_t(32) * 2 * uint64_t(n) * uint64_t(n));
+    if (n >= 1 && n <= 256) limit(xh::teapot_triangle_count(n));
     m = xh::make_teapot(n);
   } else if (scene.rfind("torus:", 0) == 0) {
     int nu = 0, nv = 0;

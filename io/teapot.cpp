@@ -59,7 +59,7 @@ Mesh make_teapot(int n) {
   m.positions.reserve(32 * per_patch);
   m.normals.reserve(32 * per_patch);
   m.uvs.reserve(32 * per_patch);
-  m.indices.reserve(32 * static_cast<size_t>(n) * n * 6);
+  m.indices.reserve(teapot_triangle_count(n) * 3);
   for (int k = 0; k < 32; ++k) {
     const uint32_t base = static_cast<uint32_t>(m.positions.size());
     for (int i = 0; i <= n; ++i) {

@@ -23,6 +23,10 @@ inline constexpr int kTeapotDefaultSubdivision = 12;
 
 // Throws xh::Error for a subdivision outside 1..256.
 Mesh make_teapot(int subdivision = kTeapotDefaultSubdivision);
+// The triangles make_teapot(subdivision) makes: n x n quads per patch, two triangles each.
+inline constexpr uint64_t teapot_triangle_count(int subdivision = kTeapotDefaultSubdivision) {
+  return uint64_t(32) * 2 * uint64_t(subdivision) * uint64_t(subdivision);
+}
 
 namespace newell {
 extern const uint16_t kPatches[32][16];  // 1-based control point numbers, 4 rows of 4

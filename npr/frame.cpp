@@ -174,6 +174,20 @@ Camera gltf_camera(const GltfCamera& g, const Mesh& m) {
   return cam;
 }
 
+void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
+                      std::vector<SurfaceAttribs<float>>& out) {
+  const size_t n = mesh.positions.size();
+  const bool has_normals = mesh.normals.size() == n, has_uvs = mesh.uvs.size() == n;
+  const bool colored = use_model_colors && mesh.colors.size() == n;
+  out.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    out[i].position = tvec3<float>(mesh.positions[i]);
+    out[i].normal = tvec3<float>(has_normals ? mesh.normals[i] : glm::vec3(0, 0, 1));
+    out[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
+    out[i].color = tvec3<float>(colored ? mesh.colors[i] : constant_color);
+  }
+}
+
 Texture FrameCache::take(Format format, int width, int height) {
   for (size_t i = free_.size(); i-- > 0;) {
     if (free_[i].format() == format && free_[i].width() == width && free_[i].height() == height) {
@@ -210,18 +224,10 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   Transforms tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
   if (anchored) tf.PVM = pixelation_snap_matrix(tf.PVM, sw, sh) * tf.PVM;
 
-  std::vector<SurfaceAttribs<float>>& verts = fc.verts_;
-  verts.resize(mesh.positions.size());
   const bool has_uvs = mesh.uvs.size() == mesh.positions.size();
   const bool colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
-  const tvec3<float> constant_color(chain.surface_color());
-  for (size_t i = 0; i < verts.size(); ++i) {
-    verts[i].position = tvec3<float>(mesh.positions[i]);
-    verts[i].normal = tvec3<float>(mesh.normals.size() == verts.size() ? mesh.normals[i] : glm::vec3(0, 0, 1));
-    verts[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
-    verts[i].color = colored ? tvec3<float>(mesh.colors[i]) : constant_color;
-  }
-  const std::span<const SurfaceAttribs<float>> vspan(verts);
+  surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_);
+  const std::span<const SurfaceAttribs<float>> vspan(fc.verts_);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
 
   Texture color = fc.take(Format::rgba8, sw, sh), depth = fc.take(Format::depth32f, sw, sh);
@@ -248,33 +254,38 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
 
   // ---- 1. surface ----
   // One draw per part of the mesh, as a GL application draws a glTF primitive per
-  // material; textured parts with the BaseColorTextured variant of the filter.
+  // material; textured parts with the BaseColorTextured variant of the filter. A filter
+  // whose stages pass no surface colour (hatching: ink on paper) draws the mesh at once.
   auto surface = [&](auto& program) {
+    using P = std::decay_t<decltype(program)>;
     program.set_transforms(tf);
     program.l_dir = chain.l_dir;
-    if (mesh.parts.empty()) {
-      r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
-      count();
-      return;
-    }
-    for (const Mesh::Part& part : mesh.parts) {
-      if (part.first + part.count > mesh.indices.size() || part.first % 3 != 0 || part.count % 3 != 0) {
-        throw Error("render: a mesh part is outside the index buffer");
+    if constexpr (requires(typename P::template Varyings<float> v) { v.diffuse; }) {
+      if (!mesh.parts.empty()) {
+        for (const Mesh::Part& part : mesh.parts) {
+          if (part.first + part.count > mesh.indices.size() || part.first % 3 != 0 || part.count % 3 != 0) {
+            throw Error("render: a mesh part is outside the index buffer");
+          }
+          const IndexBuffer pib{IndexType::u32, mesh.indices.data() + part.first, part.count};
+          const bool textured = colored && part.texture >= 0 && size_t(part.texture) < mesh.textures.size() &&
+                                has_uvs && mesh.textures[size_t(part.texture)].image;
+          if (textured) {
+            BaseColorTextured<P> tp(program);
+            const Mesh::TextureRef& t = mesh.textures[size_t(part.texture)];
+            tp.baseColorTexture = Sampler2D{t.image.get(), t.sampler};
+            r.draw_elements(state, fb, tp, vspan, Topology::triangles, pib);
+          } else {
+            r.draw_elements(state, fb, program, vspan, Topology::triangles, pib);
+          }
+          count();
+        }
+        return;
       }
-      const IndexBuffer pib{IndexType::u32, mesh.indices.data() + part.first, part.count};
-      const bool textured = colored && part.texture >= 0 && size_t(part.texture) < mesh.textures.size() &&
-                            has_uvs && mesh.textures[size_t(part.texture)].image;
-      if (textured) {
-        BaseColorTextured<std::decay_t<decltype(program)>> tp(program);
-        const Mesh::TextureRef& t = mesh.textures[size_t(part.texture)];
-        tp.baseColorTexture = Sampler2D{t.image.get(), t.sampler};
-        r.draw_elements(state, fb, tp, vspan, Topology::triangles, pib);
-      } else {
-        r.draw_elements(state, fb, program, vspan, Topology::triangles, pib);
-      }
-      count();
     }
+    r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
+    count();
   };
+
   if (chain.surface == "diffuse") surface(chain.diffuse);
   else if (chain.surface == "toon") surface(chain.toon);
   else if (chain.surface == "rim") surface(chain.rim);
@@ -282,12 +293,9 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   else if (chain.surface == "hatching") {
     // Ink on paper: the model's colours and textures are not drawn.
     chain.hatching.use_map(shared_tonal_art_map());
-    chain.hatching.set_transforms(tf);
-    chain.hatching.l_dir = chain.l_dir;
     const int coords = chain.hatching.coords;
     if (!has_uvs) chain.hatching.coords = 1;  // the documented fallback: screen space
-    r.draw_elements(state, fb, chain.hatching, vspan, Topology::triangles, ib);
-    count();
+    surface(chain.hatching);
     chain.hatching.coords = coords;
   }
 

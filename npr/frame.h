@@ -112,6 +112,12 @@ class FrameCache {
   std::vector<glm::vec3> adjacency_of_positions_;
 };
 
+// The vertex buffer every pass of a frame reads (attribs.h): the mesh's positions,
+// normals (+z where it has none), uvs (0 where it has none) and colours, or
+// constant_color in every vertex where it has none or use_model_colors is false.
+void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
+                      std::vector<SurfaceAttribs<float>>& out);
+
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
 // any thread count. With a cache, buffers are reused between frames; give the image back
 // with cache->recycle when done with it.

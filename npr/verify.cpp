@@ -27,11 +27,8 @@ VerifyReport verify_frame(Renderer& r, const FrameScene& scene, int w, int h, co
   if (!scene.mesh || scene.mesh->indices.empty()) throw Error("verify: the scene has no triangles to draw");
   const Mesh& mesh = *scene.mesh;
   const Transforms tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
-  std::vector<SurfaceAttribs<float>> verts(mesh.positions.size());
-  for (size_t i = 0; i < verts.size(); ++i) {
-    verts[i].position = tvec3<float>(mesh.positions[i]);
-    verts[i].normal = tvec3<float>(mesh.normals.size() == verts.size() ? mesh.normals[i] : glm::vec3(0, 0, 1));
-  }
+  std::vector<SurfaceAttribs<float>> verts;
+  surface_vertices(mesh, false, glm::vec3(1.0f), verts);
   // gl_Position of every vertex, from the surface filters' own vertex stage.
   Diffuse surface;
   surface.set_transforms(tf);
