@@ -529,7 +529,11 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
   const int v0 = xm ? y0 : x0, v1 = xm ? y1 : x1;
   const int64_t au = xm ? t.lx : t.ly, av = xm ? t.ly : t.lx;
   const int64_t du = xm ? t.ldx : t.ldy, dv = xm ? t.ldy : t.ldx;
-  const int below = (t.lwidth - 1) / 2, above = t.lwidth / 2;
+  // Wide lines (GL 4.5 §14.5.2.1): the segment moved by -(w - 1) / 2 across the line is
+  // rasterized, and each fragment it makes is the lowest of a run of w. For an even width
+  // that move is a half pixel: it picks the run's first pixel, which rounding the run
+  // around the width-1 pixel would not.
+  const int64_t off = int64_t(t.lwidth - 1) * (kSubpixels / 2);  // subpixels
   for (int ub = u0 & ~3; ub <= u1; ub += 4) {
     int lo[4], hi[4];
     int vmin = INT32_MAX, vmax = INT32_MIN;
@@ -541,16 +545,17 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
       // The line's minor coordinate at this column's centre picks the one pixel whose
       // diamond it can cross (|slope| <= 1); exact rational floor.
       const int64_t uc = int64_t(u) * kSubpixels + kSubpixels / 2;
-      const int64_t num = av * du + (uc - au) * dv, den = du * kSubpixels;
+      const int64_t den = du * kSubpixels, num = av * du + (uc - au) * dv - off * du;
       int64_t q = num / den;
       if ((num % den != 0) && ((num < 0) != (den < 0))) --q;
       // Exactly on a pixel boundary: GL's perturbation of the endpoints by (-e, -e^2)
       // (diamond_exit) puts the line just below it, in pixel q - 1.
       if (num % den == 0) --q;
-      const int64_t vc = q * kSubpixels + kSubpixels / 2;
+      // The moved segment's diamond test at pixel q: the segment's own, off higher.
+      const int64_t vc = q * kSubpixels + kSubpixels / 2 + off;
       if (!(xm ? diamond_exit(t, uc, vc) : diamond_exit(t, vc, uc))) continue;
-      lo[c] = std::max<int64_t>(q - below, v0);
-      hi[c] = std::min<int64_t>(q + above, v1);
+      lo[c] = std::max<int64_t>(q, v0);
+      hi[c] = std::min<int64_t>(q + t.lwidth - 1, v1);
       if (lo[c] > hi[c]) continue;
       vmin = std::min(vmin, lo[c]);
       vmax = std::max(vmax, hi[c]);

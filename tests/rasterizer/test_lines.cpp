@@ -100,7 +100,11 @@ TEST(Lines, LinesOnPixelBoundariesFollowGlsPerturbation) {
     for (int j = 0; j < H; ++j)
       for (int i = 0; i < W; ++i) {
         const bool in_v = j >= 5 && j < 20 && i >= 9 - below && i <= 9 + above;
-        const bool in_h = i >= 5 && i < 25 && j >= 29 - below && j <= 29 + above;
+        // An even width moves the horizontal segment by a half pixel (§14.5.2.1), onto the
+        // pixel centres: perturbed by -e in x, it starts inside pixel 4's diamond and ends
+        // inside pixel 24's, so it runs one pixel to the left.
+        const int left = width % 2 == 0 ? 4 : 5;
+        const bool in_h = i >= left && i < left + 20 && j >= 29 - below && j <= 29 + above;
         EXPECT_EQ(v.at(i, j) > 0.0f, in_v) << "vertical, width " << width << ", pixel " << i << "," << j;
         EXPECT_EQ(hz.at(i, j) > 0.0f, in_h) << "horizontal, width " << width << ", pixel " << i << "," << j;
       }
@@ -291,6 +295,27 @@ TEST(Lines, FlatVaryingsComeFromTheLastVertex) {
       EXPECT_EQ(c, 0.75f);
     }
   EXPECT_GT(n, 40);
+}
+
+// GL 4.5 §14.5.2.1: a wide line is the segment moved by -(w - 1) / 2 across it, each of
+// its fragments the lowest of a run of w. For width 2 that is a half-pixel move: a line at
+// y = 10.3 moves to 9.8 and covers rows 9 and 10 (rounding a run of two around the
+// width-1 pixel, row 10, would give rows 10 and 11); at y = 10.7 it covers 10 and 11.
+// The GL path's comparison found the first rule broken (crosshatch compare, outlines).
+TEST(Lines, EvenWidthsMoveTheSegmentByHalfAPixel) {
+  Renderer r(2);
+  for (double y : {10.3, 10.7}) {
+    for (int width : {2, 4}) {
+      CountTarget t(W, H);
+      t.state.line_width = float(width);
+      draw(r, t.state, t.fb, CountProgram{}, {pv(nx(5.5), ny(y)), pv(nx(40.5), ny(y))}, Topology::lines);
+      const int lowest = int(std::floor(y - (width - 1) / 2.0));
+      for (int j = 0; j < H; ++j) {
+        const bool in = j >= lowest && j < lowest + width;
+        EXPECT_EQ(t.at(20, j) > 0.0f, in) << "y " << y << ", width " << width << ", row " << j;
+      }
+    }
+  }
 }
 
 }  // namespace
