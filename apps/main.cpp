@@ -28,8 +28,12 @@
 #include "io/image.h"
 #include "io/teapot.h"
 #include "io/torus.h"
+#include "npr/compare.h"
 #include "npr/frame.h"
 #include "npr/verify.h"
+#if CROSSHATCH_HAS_GL
+#include "npr/gl/gl_frame.h"
+#endif
 #include "rasterizer/renderer.h"
 
 namespace {
@@ -66,7 +70,24 @@ struct RenderOptions {
   float crease_angle = 60.0f;
   bool orbit_given = false;
   std::string output = "crosshatch.png";
+  std::string backend = "cpu";     // cpu | gl
+  std::string gl_device = "auto";  // auto | software
 };
+
+#if CROSSHATCH_HAS_GL
+std::unique_ptr<xh::GlRenderer> make_gl(const RenderOptions& o) {
+  if (o.gl_device != "auto" && o.gl_device != "software") throw xh::Error("--gl-device '" + o.gl_device + "': expected auto or software");
+  xh::GlContextOptions go;
+  go.software_only = o.gl_device == "software";
+  go.threads = o.threads;
+  return std::make_unique<xh::GlRenderer>(go);
+}
+#endif
+
+// The GL path's absence, as the one line a command that needs it prints.
+[[noreturn, maybe_unused]] void no_gl(const std::string& what) {
+  throw xh::Error(what + ": this build has no GL path (configure with EGL and OpenGL found: see scripts/setup.sh)");
+}
 
 // "x,y,z" with each component in [lo, hi].
 glm::vec3 parse_vec3(const std::string& option, const std::string& s, float lo, float hi) {
@@ -228,12 +249,9 @@ void setup_scene(const RenderOptions& o, int w, int h, SceneSetup& out, const st
   scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
 }
 
-int render(RenderOptions& o) {
-  int w = 0, h = 0;
-  parse_size(o.size, w, h);
-  check_scene_options(o);
-
-  // Every choice is checked before anything is rendered or written.
+// The chains a command renders: --filter (with --outlines), or with --all every filter
+// (post filters and outlines over diffuse) and three combinations; every --set applied.
+std::vector<xh::FilterChain> build_chains(const RenderOptions& o) {
   std::vector<xh::FilterChain> chains;
   std::vector<std::string> names;
   if (o.all) {
@@ -256,6 +274,23 @@ int render(RenderOptions& o) {
     c.model_colors = !o.no_model_colors;
     chains.push_back(c);
   }
+  return chains;
+}
+
+int render(RenderOptions& o) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
+  if (o.backend != "cpu" && o.backend != "gl") throw xh::Error("--backend '" + o.backend + "': expected cpu or gl");
+#if CROSSHATCH_HAS_GL
+  std::unique_ptr<xh::GlRenderer> gl;
+  if (o.backend == "gl") gl = make_gl(o);
+#else
+  if (o.backend == "gl") no_gl("--backend gl");
+#endif
+
+  // Every choice is checked before anything is rendered or written.
+  std::vector<xh::FilterChain> chains = build_chains(o);
   // A folder of models: each is rendered into OUT/<its path in the folder>/ (with --all)
   // or OUT/<its path>.png; a bad file is reported and the rest go on.
   const bool batch = std::filesystem::is_directory(o.scene);
@@ -289,7 +324,15 @@ int render(RenderOptions& o) {
     fits(mesh.triangle_count());
     std::vector<xh::Texture> images;
     std::vector<xh::FrameStats> stats(chains.size());
-    for (size_t i = 0; i < chains.size(); ++i) images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache));
+    for (size_t i = 0; i < chains.size(); ++i) {
+#if CROSSHATCH_HAS_GL
+      if (gl) {
+        images.push_back(gl->render_frame(setup.scene, chains[i], w, h, &stats[i]));
+        continue;
+      }
+#endif
+      images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache));
+    }
     // Folders only now, once there is something to put in them.
     const std::filesystem::path folder = so.all ? std::filesystem::path(output) : std::filesystem::path(output).parent_path();
     if (!folder.empty()) std::filesystem::create_directories(folder);
@@ -298,6 +341,13 @@ int render(RenderOptions& o) {
       const std::string out = so.all ? (std::filesystem::path(output) / (c.name() + ".png")).string() : output;
       xh::write_image(images[i], out);
       if (quiet) continue;
+#if CROSSHATCH_HAS_GL
+      if (gl) {
+        std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %d passes, GL: %s -> %s\n", so.scene.c_str(), w, h, c.name().c_str(),
+                    mesh.triangle_count(), stats[i].passes, gl->context().description().c_str(), out.c_str());
+        continue;
+      }
+#endif
       std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %llu lines, %llu fragments, %d passes, %d threads, %s path -> %s\n",
                   so.scene.c_str(), w, h, c.name().c_str(), mesh.triangle_count(), static_cast<unsigned long long>(stats[i].lines),
                   static_cast<unsigned long long>(stats[i].fragments), stats[i].passes, renderer.threads(), so.path.c_str(), out.c_str());
@@ -451,6 +501,70 @@ int verify(RenderOptions& o) {
   return 0;
 }
 
+// crosshatch compare: every chain on the CPU pipeline and on the GL path, side by side.
+int compare(RenderOptions& o) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
+  std::vector<xh::FilterChain> chains = build_chains(o);
+#if CROSSHATCH_HAS_GL
+  if (std::filesystem::exists(o.output) && !std::filesystem::is_directory(o.output)) {
+    throw xh::Error("-o '" + o.output + "': compare writes a folder of images");
+  }
+  uint64_t frame_bytes = 0;
+  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  check_memory(o, 2 * frame_bytes + 12 * uint64_t(w) * uint64_t(h), "compare at " + std::to_string(w) + "x" + std::to_string(h));
+  std::unique_ptr<xh::GlRenderer> gl = make_gl(o);
+  SceneSetup setup;
+  setup_scene(o, w, h, setup);
+  xh::Renderer renderer(o.threads);
+  if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
+  xh::FrameCache cache;
+  struct Row {
+    std::string name;
+    xh::Texture cpu, gl;
+    xh::ImageDiff diff;
+    const xh::GlTolerance* tol;
+    bool ok;
+  };
+  std::vector<Row> rows;
+  for (xh::FilterChain& c : chains) {
+    Row r;
+    r.name = c.name();
+    r.cpu = xh::render_frame(renderer, setup.scene, c, w, h, nullptr, &cache);
+    r.gl = gl->render_frame(setup.scene, c, w, h);
+    r.diff = xh::diff_images(r.cpu, r.gl);
+    r.tol = &xh::gl_tolerance(r.name);
+    r.ok = r.diff.psnr >= r.tol->min_psnr && r.diff.over_one_fraction() <= r.tol->max_over_one;
+    rows.push_back(std::move(r));
+  }
+  std::filesystem::create_directories(o.output);
+  for (const Row& r : rows) {
+    const std::filesystem::path base = std::filesystem::path(o.output) / r.name;
+    xh::write_image(r.cpu, base.string() + ".cpu.png");
+    xh::write_image(r.gl, base.string() + ".gl.png");
+    xh::write_image(r.diff.image, base.string() + ".diff.png");
+  }
+  std::printf("crosshatch compare: %s %dx%d, %zu triangles; CPU %d threads against GL: %s\n", o.scene.c_str(), w, h,
+              setup.loaded.mesh.triangle_count(), renderer.threads(), gl->context().description().c_str());
+  int failed = 0;
+  for (const Row& r : rows) {
+    std::printf("  %-22s %s  [%s: PSNR >= %.0f dB, <= %.2f%% over 1/255]\n", r.name.c_str(), r.diff.summary().c_str(),
+                r.ok ? "ok" : "OUTSIDE", r.tol->min_psnr, 100.0 * r.tol->max_over_one);
+    failed += r.ok ? 0 : 1;
+  }
+  std::printf("  images: %s/NAME.{cpu,gl,diff}.png (diff: grey agree, blue 1/255, red more)\n", o.output.c_str());
+  if (failed) {
+    std::fprintf(stderr, "crosshatch: compare: %d of %zu filters outside their tolerance (npr/compare.cpp)\n", failed, rows.size());
+    return 1;
+  }
+  return 0;
+#else
+  (void)chains;
+  no_gl("compare");
+#endif
+}
+
 }  // namespace
 
 // The scene, camera and renderer options of render and verify.
@@ -503,7 +617,24 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--all", ro.all, "render every filter into the folder -o names, plus contact_sheet.png");
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
+  render_cmd->add_option("--backend", ro.backend, "cpu (the tile rasterizer) or gl (the GLSL twins on OpenGL, headless)")
+      ->capture_default_str();
+  render_cmd->add_option("--gl-device", ro.gl_device, "GL: auto (a GPU if there is one, else Mesa's llvmpipe) or software")
+      ->capture_default_str();
   render_cmd->footer(filters_help());
+  RenderOptions co;
+  co.output = "compare";
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare", "render each filter on the CPU and on GL, report PSNR and differences; exit 1 if one is outside its tolerance");
+  const SceneOptionHandles compare_handles = add_scene_options(compare_cmd, co);
+  compare_cmd->add_option("--filter", co.filter, "filters joined by +")->capture_default_str();
+  compare_cmd->add_flag("--outlines", co.outlines, "add the outlines filter to the chain");
+  compare_cmd->add_flag("--all", co.all, "every filter, as render --all");
+  compare_cmd->add_option("--light", co.light, "light direction X,Y,Z")->capture_default_str();
+  compare_cmd->add_option("--background", co.background, "background colour R,G,B in [0, 1]")->capture_default_str();
+  compare_cmd->add_flag("--no-model-colors", co.no_model_colors, "ignore the model's colours");
+  compare_cmd->add_option("--gl-device", co.gl_device, "auto or software")->capture_default_str();
+  compare_cmd->add_option("-o,--output", co.output, "folder for NAME.cpu.png, NAME.gl.png, NAME.diff.png")->capture_default_str();
   RenderOptions vo;
   vo.output = "verify";
   CLI::App* verify_cmd = app.add_subcommand(
@@ -531,8 +662,10 @@ int main(int argc, char** argv) {
     };
     given(render_handles, ro);
     given(verify_handles, vo);
+    given(compare_handles, co);
     if (render_cmd->parsed()) return render(ro);
     if (verify_cmd->parsed()) return verify(vo);
+    if (compare_cmd->parsed()) return compare(co);
     if (info_cmd->parsed()) return info(info_scene, info_gltf_scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "crosshatch: %s\n", e.what());

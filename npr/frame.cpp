@@ -20,12 +20,6 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
-// The tonal art map every hatching frame samples: made once, on first use.
-const TonalArtMap& shared_tonal_art_map() {
-  static const TonalArtMap tam = make_tonal_art_map(256);
-  return tam;
-}
-
 // The centre and radius of the sphere around the mesh's bounding box (radius >= 1e-6).
 std::pair<glm::vec3, float> bounding_sphere(const Mesh& m) {
   glm::vec3 lo(0.0f), hi(0.0f);
@@ -38,6 +32,43 @@ std::pair<glm::vec3, float> bounding_sphere(const Mesh& m) {
 }
 
 }  // namespace
+
+const TonalArtMap& shared_tonal_art_map() {
+  static const TonalArtMap tam = make_tonal_art_map(256);
+  return tam;
+}
+
+FramePlan plan_frame(const FrameScene& scene, const FilterChain& chain, int w, int h) {
+  if (!scene.mesh) throw Error("render: no mesh");
+  const Mesh& mesh = *scene.mesh;
+  FramePlan p;
+  const auto pixelation_it = std::find(chain.post.begin(), chain.post.end(), "pixelation");
+  p.anchored = pixelation_it != chain.post.end() && chain.pixelation.anchored;
+  p.pixel_size = chain.pixelation.pixelSize;
+  p.sw = p.anchored ? (w + p.pixel_size - 1) / p.pixel_size : w;
+  p.sh = p.anchored ? (h + p.pixel_size - 1) / p.pixel_size : h;
+  p.tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
+  if (p.anchored) p.tf.PVM = pixelation_snap_matrix(p.tf.PVM, p.sw, p.sh) * p.tf.PVM;
+  p.has_uvs = mesh.uvs.size() == mesh.positions.size();
+  p.colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
+  p.needs_gbuffer = chain.has("sobel") && chain.sobel.source != 0;
+  p.line_width = chain.outline.width_for(p.sh);
+  // Lines get no polygon offset in GL (§14.6.5): the filled pass is pushed back instead.
+  if (chain.outlines) p.offset = Outline::filled_pass_offset(p.line_width);
+  p.depth_scale = 1.0f / bounding_sphere(mesh).second;
+  // The background is far away: one scene diameter behind the far side.
+  p.gbuffer_clear = glm::vec4(0.0f, 0.0f, 0.0f,
+                              (glm::length(scene.camera.eye - scene.camera.target) + 2.0f / p.depth_scale) * p.depth_scale);
+  return p;
+}
+
+bool part_textured(const Mesh& mesh, const Mesh::Part& part, const FramePlan& plan) {
+  if (part.first + part.count > mesh.indices.size() || part.first % 3 != 0 || part.count % 3 != 0) {
+    throw Error("render: a mesh part is outside the index buffer");
+  }
+  return plan.colored && part.texture >= 0 && size_t(part.texture) < mesh.textures.size() && plan.has_uvs &&
+         mesh.textures[size_t(part.texture)].image;
+}
 
 const std::vector<std::string>& filter_names() {
   static const std::vector<std::string> names = {"diffuse",  "toon",     "rim",   "gooch",
@@ -215,17 +246,11 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   FrameCache& fc = cache ? *cache : local;
   const Mesh& mesh = *scene.mesh;
   FrameStats st;
-  const auto pixelation_it = std::find(chain.post.begin(), chain.post.end(), "pixelation");
-  const bool anchored = pixelation_it != chain.post.end() && chain.pixelation.anchored;
-  const int ps = chain.pixelation.pixelSize;
-  // The size passes 1-3 render at.
-  const int sw = anchored ? (w + ps - 1) / ps : w, sh = anchored ? (h + ps - 1) / ps : h;
-
-  Transforms tf = make_transforms(scene.camera, scene.model, float(w) / float(h));
-  if (anchored) tf.PVM = pixelation_snap_matrix(tf.PVM, sw, sh) * tf.PVM;
-
-  const bool has_uvs = mesh.uvs.size() == mesh.positions.size();
-  const bool colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
+  const FramePlan plan = plan_frame(scene, chain, w, h);
+  const bool anchored = plan.anchored;
+  const int ps = plan.pixel_size, sw = plan.sw, sh = plan.sh;
+  const Transforms& tf = plan.tf;
+  const bool has_uvs = plan.has_uvs;
   surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_);
   const std::span<const SurfaceAttribs<float>> vspan(fc.verts_);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
@@ -241,11 +266,9 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   state.depth_test = true;
   state.cull = scene.cull_back ? CullFace::back : CullFace::none;
   if (chain.outlines) {
-    // Lines get no polygon offset in GL (§14.6.5): push the filled pass back instead.
     state.polygon_offset = true;
-    const glm::vec2 off = Outline::filled_pass_offset(chain.outline.width_for(sh));
-    state.offset_factor = off.x;
-    state.offset_units = off.y;
+    state.offset_factor = plan.offset.x;
+    state.offset_units = plan.offset.y;
   }
   auto count = [&] {
     st.fragments += r.last_draw().fragments;
@@ -263,13 +286,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     if constexpr (requires(typename P::template Varyings<float> v) { v.diffuse; }) {
       if (!mesh.parts.empty()) {
         for (const Mesh::Part& part : mesh.parts) {
-          if (part.first + part.count > mesh.indices.size() || part.first % 3 != 0 || part.count % 3 != 0) {
-            throw Error("render: a mesh part is outside the index buffer");
-          }
           const IndexBuffer pib{IndexType::u32, mesh.indices.data() + part.first, part.count};
-          const bool textured = colored && part.texture >= 0 && size_t(part.texture) < mesh.textures.size() &&
-                                has_uvs && mesh.textures[size_t(part.texture)].image;
-          if (textured) {
+          if (part_textured(mesh, part, plan)) {
             BaseColorTextured<P> tp(program);
             const Mesh::TextureRef& t = mesh.textures[size_t(part.texture)];
             tp.baseColorTexture = Sampler2D{t.image.get(), t.sampler};
@@ -313,7 +331,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     ls.depth_test = true;
     ls.depth_func = CompareFunc::lequal;
     ls.depth_write = false;
-    ls.line_width = chain.outline.width_for(sh);
+    ls.line_width = plan.line_width;
     const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
     r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
     count();
@@ -322,16 +340,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
 
   // ---- 3. G-buffer ----
   Texture gbuf, gdepth;
-  const bool needs_gbuffer = chain.has("sobel") && chain.sobel.source != 0;
+  const bool needs_gbuffer = plan.needs_gbuffer;
   if (needs_gbuffer) {
     gbuf = fc.take(Format::rgba32f, sw, sh);
     gdepth = fc.take(Format::depth32f, sw, sh);
     GBuffer g;
     g.set_transforms(tf);
-    g.depth_scale = 1.0f / bounding_sphere(mesh).second;
-    // The background is far away: one scene diameter behind the far side.
-    r.clear(gbuf, glm::vec4(0.0f, 0.0f, 0.0f,
-                            (glm::length(scene.camera.eye - scene.camera.target) + 2.0f / g.depth_scale) * g.depth_scale));
+    g.depth_scale = plan.depth_scale;
+    r.clear(gbuf, plan.gbuffer_clear);
     r.clear_depth(gdepth, 1.0f);
     Framebuffer gfb;
     gfb.color[0] = &gbuf;

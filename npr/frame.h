@@ -124,6 +124,30 @@ void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& 
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h,
                      FrameStats* stats = nullptr, FrameCache* cache = nullptr);
 
+// What every backend of a frame derives from the scene and the chain before drawing (the
+// CPU pipeline here, the GL path in gl/gl_frame.cpp), so the two draw the same passes.
+struct FramePlan {
+  bool anchored = false;   // pixelation's anchored mode: passes 1-3 at the block resolution
+  int pixel_size = 1;
+  int sw = 0, sh = 0;      // the size passes 1-3 render at
+  Transforms tf;           // snapped when anchored
+  bool has_uvs = false;    // the mesh has a uv per vertex
+  bool colored = false;    // the model's colours are used
+  bool needs_gbuffer = false;
+  float line_width = 1.0f;          // the outlines' glLineWidth at this size
+  glm::vec2 offset{0.0f, 0.0f};     // the filled pass's glPolygonOffset, with outlines
+  float depth_scale = 1.0f;         // the G-buffer's distance unit: 1 / the scene's radius
+  glm::vec4 gbuffer_clear{0.0f};    // the G-buffer's background: far away
+};
+FramePlan plan_frame(const FrameScene& scene, const FilterChain& chain, int w, int h);
+
+// Whether a part of the mesh is drawn with its base colour texture (throws xh::Error for a
+// part outside the index buffer).
+bool part_textured(const Mesh& mesh, const Mesh::Part& part, const FramePlan& plan);
+
+// The tonal art map every hatching frame samples: made once, on first use.
+const TonalArtMap& shared_tonal_art_map();
+
 // The memory a frame needs, so a caller can refuse a frame before allocating it. Measured
 // (peak resident size of `crosshatch render`, 1080p against 4K, teapot:48 against
 // teapot:96): 12 bytes per pixel for the surface pass (colour, depth, output), 20 more
