@@ -524,7 +524,7 @@ int compare(RenderOptions& o) {
     std::string name;
     xh::Texture cpu, gl;
     xh::ImageDiff diff;
-    const xh::GlTolerance* tol;
+    xh::GlTolerance tol;
     bool ok;
   };
   std::vector<Row> rows;
@@ -534,8 +534,8 @@ int compare(RenderOptions& o) {
     r.cpu = xh::render_frame(renderer, setup.scene, c, w, h, nullptr, &cache);
     r.gl = gl->render_frame(setup.scene, c, w, h);
     r.diff = xh::diff_images(r.cpu, r.gl);
-    r.tol = &xh::gl_tolerance(r.name);
-    r.ok = r.diff.psnr >= r.tol->min_psnr && r.diff.over_one_fraction() <= r.tol->max_over_one;
+    r.tol = xh::gl_tolerance(r.name);
+    r.ok = r.diff.psnr >= r.tol.min_psnr && r.diff.over_one_fraction() <= r.tol.max_over_one;
     rows.push_back(std::move(r));
   }
   std::filesystem::create_directories(o.output);
@@ -550,7 +550,7 @@ int compare(RenderOptions& o) {
   int failed = 0;
   for (const Row& r : rows) {
     std::printf("  %-22s %s  [%s: PSNR >= %.0f dB, <= %.2f%% over 1/255]\n", r.name.c_str(), r.diff.summary().c_str(),
-                r.ok ? "ok" : "OUTSIDE", r.tol->min_psnr, 100.0 * r.tol->max_over_one);
+                r.ok ? "ok" : "OUTSIDE", r.tol.min_psnr, 100.0 * r.tol.max_over_one);
     failed += r.ok ? 0 : 1;
   }
   std::printf("  images: %s/NAME.{cpu,gl,diff}.png (diff: grey agree, blue 1/255, red more)\n", o.output.c_str());

@@ -14,3 +14,8 @@ target_link_libraries(bench_filters PRIVATE crosshatch_io crosshatch_npr benchma
 add_executable(bench_verify bench_verify.cpp)
 target_include_directories(bench_verify PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_verify PRIVATE crosshatch_io crosshatch_npr crosshatch_reference benchmark::benchmark crosshatch_flags)
+if(TARGET crosshatch_gl)
+  add_executable(bench_gl bench_gl.cpp)
+  target_include_directories(bench_gl PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(bench_gl PRIVATE crosshatch_io crosshatch_npr crosshatch_gl benchmark::benchmark crosshatch_flags)
+endif()

@@ -68,19 +68,58 @@ ImageDiff diff_images(const Texture& a, const Texture& b) {
 }
 
 const std::vector<GlTolerance>& gl_tolerances() {
+  // Where the two legitimately differ. Every surface filter shares the first three
+  // reasons; measured: teapot 1080p 0-2 pixels over 1/255, Duck 0.007%, BoxTextured 0.16%.
+  const std::string shading =
+      "the same arithmetic rounded differently in the last bits (llvmpipe's pow, normalize, smoothstep), which moves a "
+      "colour by one step except where a threshold (a toon band) falls between the two; pixels whose centre lies on an "
+      "edge, which the two rasterizers' tie rules give to different triangles; with a base colour texture, llvmpipe's "
+      "level of detail (see hatching)";
   static const std::vector<GlTolerance> table = {
-      {"default", 40.0, 0.002, "shader arithmetic: llvmpipe's pow, normalize and division round differently from IEEE float in "
-                               "the last bits, which moves a colour by one step at most except where a threshold (a toon band, a "
-                               "Sobel or rim threshold) falls between the two values"},
+      {"diffuse", 40.0, 0.005, shading},
+      {"toon", 40.0, 0.005, shading},
+      {"rim", 40.0, 0.005, shading},
+      {"gooch", 40.0, 0.005, shading},
+      {"hatching", 40.0, 0.15,
+       "llvmpipe approximates the level of detail (its log2 of the derivatives' scale), and the hatch tones' mip levels hold "
+       "different strokes, so the trilinear weight moves stroke edges by up to 51/255: BoxTextured's flat faces 11% of "
+       "pixels over 1/255 at 46.5 dB, the teapot 1.4% at 55 dB. With the level computed in the shader (textureLod of "
+       "GL's log2 of rho) the teapot falls to 0.004%: the rest is filter weights"},
+      {"outlines", 30.0, 0.005,
+       "llvmpipe draws a wide line as a quad of the line's width around it, GL 4.5 §14.5.2.1 (the CPU) as runs of w pixels "
+       "across it: the two differ at line ends and where lines turn (teapot 1080p: 59 pixels); one-pixel lines agree but "
+       "for ties. Those pixels are ink against paper, 255 steps each, so the PSNR falls with the image's size for the same "
+       "few pixels: 48-51 dB on the teapot at 1080p, 34-40 dB at 128x96 to 400x300 (9-53 pixels)"},
+      {"sobel", 40.0, 0.005,
+       "a one-step colour difference under the kernel can cross the edge threshold and ink a pixel on one side only "
+       "(Suzanne: 0.013%, BoxTextured: 0.028%)"},
+      {"pixelation", 20.0, 0.01,
+       "block means of the image below it: its differences, averaged; anchored, the passes below run at the block "
+       "resolution, where each differing pixel (a line end) becomes a pixelSize x pixelSize block: 3 pixels at 45x34 "
+       "are 243 at 400x300, 28 dB"},
   };
   return table;
 }
 
-const GlTolerance& gl_tolerance(const std::string& chain) {
-  for (const GlTolerance& t : gl_tolerances()) {
-    if (chain == t.chain) return t;
+GlTolerance gl_tolerance(const std::string& chain) {
+  GlTolerance t{chain, 1000.0, 0.0, ""};
+  size_t start = 0;
+  while (true) {
+    const size_t plus = chain.find('+', start);
+    const std::string f = chain.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    bool found = false;
+    for (const GlTolerance& row : gl_tolerances()) {
+      if (row.filter != f) continue;
+      t.min_psnr = std::min(t.min_psnr, row.min_psnr);
+      t.max_over_one = std::max(t.max_over_one, row.max_over_one);
+      t.reason += (t.reason.empty() ? "" : "; ") + f + ": " + row.reason;
+      found = true;
+    }
+    if (!found) throw Error("compare: no GL tolerance for filter '" + f + "'");
+    if (plus == std::string::npos) break;
+    start = plus + 1;
   }
-  return gl_tolerances().front();
+  return t;
 }
 
 }  // namespace xh

@@ -28,15 +28,17 @@ struct ImageDiff {
 // they differ by one step, red (brighter for larger) where by more.
 ImageDiff diff_images(const Texture& a, const Texture& b);
 
-// How far the GL path may be from the CPU pipeline on one filter chain, and why.
+// How far the GL path may be from the CPU pipeline, per filter, and why: one row per
+// filter; a chain gets the loosest of its filters' rows. Measured on llvmpipe (Mesa
+// 22.3, crosshatch compare --all on the teapot, Duck, Suzanne and BoxTextured).
 struct GlTolerance {
-  const char* chain;        // a FilterChain::name(), e.g. "toon+outlines"
+  std::string filter;       // a filter name, or a chain's name for a combined tolerance
   double min_psnr;          // dB
   double max_over_one;      // fraction of pixels allowed to differ by more than 1/255
-  const char* reason;
+  std::string reason;
 };
 const std::vector<GlTolerance>& gl_tolerances();
-// The row for a chain (the strictest row, "default", when it has none of its own).
-const GlTolerance& gl_tolerance(const std::string& chain);
+// A chain's tolerance ("toon+outlines": the loosest of the toon and outlines rows).
+GlTolerance gl_tolerance(const std::string& chain);
 
 }  // namespace xh

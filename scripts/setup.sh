@@ -17,6 +17,9 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev
   # io: image files (PNG, EXR, ...)
   libopenimageio-dev fonts-dejavu-core
+  # the GL path (optional: without these it is not built): EGL and OpenGL headers and
+  # libraries (glvnd), and Mesa's EGL and drivers (llvmpipe where there is no GPU)
+  libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -20,12 +20,16 @@ add_executable(crosshatch_tests
   npr/test_filters.cpp
   npr/test_verify.cpp
   npr/test_hostile.cpp
+  npr/test_gl.cpp
   test_regressions.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
 target_compile_definitions(crosshatch_tests PRIVATE CROSSHATCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   CROSSHATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(crosshatch_tests PRIVATE crosshatch_io crosshatch_npr GTest::gtest_main crosshatch_flags)
+if(TARGET crosshatch_gl)
+  target_link_libraries(crosshatch_tests PRIVATE crosshatch_gl)
+endif()
 include(GoogleTest)
 gtest_discover_tests(crosshatch_tests DISCOVERY_TIMEOUT 60)
 
@@ -111,4 +115,19 @@ if(EXISTS ${SHARED_MODELS})
 else()
   add_test(NAME cli.batch_folder COMMAND ${CMAKE_COMMAND} -E echo "skipped: needs ${SHARED_MODELS} (not in a user's clone)")
   set_tests_properties(cli.batch_folder PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+endif()
+
+# The GL path from the command line (issue 8): render with GL, compare every filter within
+# its tolerance; without a GL path in the build they report skipped, saying why.
+if(TARGET crosshatch_gl)
+  add_test(NAME cli.render_gl COMMAND crosshatch render --backend gl --gl-device software --filter toon+outlines --size 96x64 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_gl.png)
+  add_test(NAME cli.compare_all COMMAND crosshatch compare --all --gl-device software --size 200x150 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_compare)
+  set_tests_properties(cli.compare_all PROPERTIES PASS_REGULAR_EXPRESSION "hatching\\+outlines .*\\[ok")
+  add_test(NAME cli.bad_backend COMMAND crosshatch render --backend vulkan -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_backend.png)
+  set_tests_properties(cli.bad_backend PROPERTIES WILL_FAIL TRUE)
+else()
+  foreach(name cli.render_gl cli.compare_all)
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E echo "skipped: this build has no GL path (EGL and OpenGL not found at configure time)")
+    set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  endforeach()
 endif()
