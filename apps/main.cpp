@@ -18,9 +18,12 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
+#include <thread>
 #include <unistd.h>
 #include <string>
 
@@ -565,6 +568,142 @@ int compare(RenderOptions& o) {
 #endif
 }
 
+// The machine a benchmark ran on: "AMD EPYC, 2 hardware threads".
+std::string machine_line() {
+  std::string model = "unknown CPU";
+  if (std::FILE* f = std::fopen("/proc/cpuinfo", "r")) {
+    char line[512];
+    while (std::fgets(line, sizeof(line), f)) {
+      if (std::strncmp(line, "model name", 10) == 0) {
+        const char* c = std::strchr(line, ':');
+        if (c) model = std::string(c + 2, std::strcspn(c + 2, "\n"));
+        break;
+      }
+    }
+    std::fclose(f);
+  }
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+struct Timing {
+  std::vector<double> ms;
+  double median() const {
+    std::vector<double> v = ms;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  double min() const { return ms.empty() ? 0.0 : *std::min_element(ms.begin(), ms.end()); }
+  double max() const { return ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end()); }
+};
+
+// crosshatch bench: frame times per filter and backend, after a warm-up frame.
+int bench(RenderOptions& o, int frames, bool json) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
+  if (frames < 1 || frames > 100000) throw xh::Error("--frames " + std::to_string(frames) + " is outside 1..100000");
+  if (o.backend != "cpu" && o.backend != "gl" && o.backend != "both") throw xh::Error("--backend '" + o.backend + "': expected cpu, gl or both");
+  const bool cpu = o.backend != "gl", use_gl = o.backend != "cpu";
+#if CROSSHATCH_HAS_GL
+  std::unique_ptr<xh::GlRenderer> gl;
+  if (use_gl) gl = make_gl(o);
+#else
+  if (use_gl) no_gl("bench --backend " + o.backend);
+#endif
+  std::vector<xh::FilterChain> chains = build_chains(o);
+  uint64_t frame_bytes = 0;
+  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  SceneSetup setup;
+  setup_scene(o, w, h, setup, [&](uint64_t t) { check_memory(o, frame_bytes + xh::kFrameBytesPerTriangle * t, "bench"); });
+  xh::Renderer renderer(o.threads);
+  if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
+  xh::FrameCache cache;
+  struct Row {
+    std::string name;
+    Timing cpu, gl;
+    xh::FrameStats stages;  // CPU, summed over the timed frames
+  };
+  std::vector<Row> rows;
+  using clock = std::chrono::steady_clock;
+  for (xh::FilterChain& c : chains) {
+    Row row;
+    row.name = c.name();
+    for (int f = -1; f < frames; ++f) {  // frame -1: the warm-up (programs, pools, tonal art map)
+      if (cpu) {
+        xh::FrameStats st;
+        const auto t0 = clock::now();
+        xh::Texture image = xh::render_frame(renderer, setup.scene, c, w, h, &st, &cache);
+        const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+        cache.recycle(std::move(image));
+        if (f >= 0) {
+          row.cpu.ms.push_back(ms);
+          row.stages.seconds_vertex += st.seconds_vertex;
+          row.stages.seconds_geometry += st.seconds_geometry;
+          row.stages.seconds_setup += st.seconds_setup;
+          row.stages.seconds_raster += st.seconds_raster;
+          row.stages.seconds_post += st.seconds_post;
+          row.stages.fragments = st.fragments;
+          row.stages.primitives = st.primitives;
+        }
+      }
+#if CROSSHATCH_HAS_GL
+      if (gl) {
+        const auto t0 = clock::now();
+        xh::Texture image = gl->render_frame(setup.scene, c, w, h);
+        const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+        if (f >= 0) row.gl.ms.push_back(ms);
+      }
+#endif
+    }
+    rows.push_back(std::move(row));
+  }
+  std::string gl_name;
+#if CROSSHATCH_HAS_GL
+  if (gl) gl_name = gl->context().description();
+#endif
+  const char* isa = renderer.isa() == xh::Isa::avx512 ? "avx512" : "generic (SSE2)";
+  auto per_frame = [&](double s) { return 1e3 * s / frames; };
+  if (json) {
+    std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", o.scene.c_str(), w,
+                h, setup.loaded.mesh.triangle_count(), frames);
+    std::printf("  \"machine\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gl\": \"%s\",\n  \"filters\": [\n",
+                machine_line().c_str(), isa, renderer.threads(), gl_name.c_str());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("    {\"filter\": \"%s\"", r.name.c_str());
+      if (cpu) {
+        std::printf(", \"cpu_ms\": {\"median\": %.4f, \"min\": %.4f, \"max\": %.4f}", r.cpu.median(), r.cpu.min(), r.cpu.max());
+        std::printf(", \"cpu_stages_ms\": {\"vertex\": %.4f, \"geometry\": %.4f, \"setup\": %.4f, \"raster\": %.4f, \"post\": %.4f}",
+                    per_frame(r.stages.seconds_vertex), per_frame(r.stages.seconds_geometry), per_frame(r.stages.seconds_setup),
+                    per_frame(r.stages.seconds_raster), per_frame(r.stages.seconds_post));
+      }
+      if (use_gl) std::printf(", \"gl_ms\": {\"median\": %.4f, \"min\": %.4f, \"max\": %.4f}", r.gl.median(), r.gl.min(), r.gl.max());
+      if (cpu && use_gl) std::printf(", \"gl_over_cpu\": %.4f", r.gl.median() / r.cpu.median());
+      std::printf("}%s\n", i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("  ]\n}\n");
+    return 0;
+  }
+  std::printf("crosshatch bench: %s %dx%d, %zu triangles, %d frames after one warm-up, median (min-max) ms\n", o.scene.c_str(), w, h,
+              setup.loaded.mesh.triangle_count(), frames);
+  std::printf("  machine: %s; CPU pipeline %d threads, %s%s%s\n", machine_line().c_str(), renderer.threads(), isa,
+              use_gl ? "; GL: " : "", gl_name.c_str());
+  for (const Row& r : rows) {
+    std::printf("  %-24s", r.name.c_str());
+    if (cpu) std::printf(" cpu %8.2f (%.2f-%.2f)", r.cpu.median(), r.cpu.min(), r.cpu.max());
+    if (use_gl) std::printf("  gl %8.2f (%.2f-%.2f)", r.gl.median(), r.gl.min(), r.gl.max());
+    if (cpu && use_gl) std::printf("  gl/cpu %.2fx", r.gl.median() / r.cpu.median());
+    if (cpu) {
+      std::printf("  [vertex %.2f, geometry %.2f, setup %.2f, raster %.2f, post %.2f]", per_frame(r.stages.seconds_vertex),
+                  per_frame(r.stages.seconds_geometry), per_frame(r.stages.seconds_setup), per_frame(r.stages.seconds_raster),
+                  per_frame(r.stages.seconds_post));
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 // The scene, camera and renderer options of render and verify.
@@ -645,6 +784,19 @@ int main(int argc, char** argv) {
   CLI::App* info_cmd = app.add_subcommand("info", "print what a scene holds: meshes, triangles, materials, textures, bounds, cameras, warnings");
   info_cmd->add_option("scene", info_scene, "teapot, teapot:N, torus:NUxNV, or a .gltf/.glb file")->required();
   info_cmd->add_option("--gltf-scene", info_gltf_scene, "the glTF scene: its number or name");
+  RenderOptions bo;
+  bo.size = "1920x1080";
+  int bench_frames = 20;
+  bool bench_json = false;
+  CLI::App* bench_cmd = app.add_subcommand(
+      "bench", "time each filter: the median frame time, its spread and the stages (CPU), and against GL with --backend both");
+  const SceneOptionHandles bench_handles = add_scene_options(bench_cmd, bo);
+  bench_cmd->add_option("--filter", bo.filter, "filters joined by +")->capture_default_str();
+  bench_cmd->add_flag("--all", bo.all, "every filter, as render --all");
+  bench_cmd->add_option("--frames", bench_frames, "timed frames per filter and backend")->capture_default_str();
+  bench_cmd->add_option("--backend", bo.backend, "cpu, gl or both (alternate frames, and the ratio)")->capture_default_str();
+  bench_cmd->add_option("--gl-device", bo.gl_device, "auto or software")->capture_default_str();
+  bench_cmd->add_flag("--json", bench_json, "print JSON instead of the table");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -663,9 +815,11 @@ int main(int argc, char** argv) {
     given(render_handles, ro);
     given(verify_handles, vo);
     given(compare_handles, co);
+    given(bench_handles, bo);
     if (render_cmd->parsed()) return render(ro);
     if (verify_cmd->parsed()) return verify(vo);
     if (compare_cmd->parsed()) return compare(co);
+    if (bench_cmd->parsed()) return bench(bo, bench_frames, bench_json);
     if (info_cmd->parsed()) return info(info_scene, info_gltf_scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "crosshatch: %s\n", e.what());

@@ -2,6 +2,7 @@
 #include "npr/frame.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <utility>
 
@@ -271,7 +272,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     state.offset_units = plan.offset.y;
   }
   auto count = [&] {
-    st.fragments += r.last_draw().fragments;
+    const DrawStats& d = r.last_draw();
+    st.fragments += d.fragments;
+    st.vertices += d.vertices_shaded;
+    st.primitives += d.primitives_setup;
+    st.seconds_vertex += d.seconds_vertex;
+    st.seconds_geometry += d.seconds_geometry;
+    st.seconds_setup += d.seconds_setup;
+    st.seconds_raster += d.seconds_raster;
     ++st.passes;
   };
 
@@ -359,6 +367,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   }
 
   // ---- 4. post passes ----
+  const FrameStats before_post = st;
+  const auto post_start = std::chrono::steady_clock::now();
   Texture current = std::move(color);
   for (const std::string& p : chain.post) {
     const bool low = anchored && current.width() != w;  // still at the block resolution
@@ -414,6 +424,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       fc.recycle(std::move(current));
       current = std::move(out);
     }
+  }
+  if (!chain.post.empty()) {
+    // The post passes' time is theirs alone, not the draws' stages.
+    st.seconds_post = std::chrono::duration<double>(std::chrono::steady_clock::now() - post_start).count();
+    st.seconds_vertex = before_post.seconds_vertex;
+    st.seconds_geometry = before_post.seconds_geometry;
+    st.seconds_setup = before_post.seconds_setup;
+    st.seconds_raster = before_post.seconds_raster;
   }
   if (current.width() != w || current.height() != h) {
     throw Error("render: internal: the frame ended at " + std::to_string(current.width()) + "x" +

@@ -87,7 +87,11 @@ struct FrameScene {
 struct FrameStats {
   uint64_t fragments = 0;   // shaded, every pass
   uint64_t lines = 0;       // emitted by the outline geometry stage
+  uint64_t vertices = 0;    // shaded, every draw
+  uint64_t primitives = 0;  // after clipping and culling, every draw
   int passes = 0;
+  // Wall time per stage, summed over the draws (DrawStats), and of the post passes whole.
+  double seconds_vertex = 0, seconds_geometry = 0, seconds_setup = 0, seconds_raster = 0, seconds_post = 0;
 };
 
 // What a frame allocates, kept for the next one: render targets, the vertex buffer, and

@@ -143,7 +143,7 @@ XH_INLINE vfloat saturate(vfloat c) {  // NaN -> 0, as float_to_unorm8
   return select(c > vfloat(0.0f), select(c < vfloat(1.0f), c, vfloat(1.0f)), vfloat(0.0f));
 }
 XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate(c) * 255.0f + 0.5f); }
-XH_INLINE vfloat from_unorm8(vint v) { return to_float(v & vint(255)) / 255.0f; }
+XH_INLINE vfloat from_unorm8(vint v) { return unorm8_to_float(v & vint(255)); }
 
 // Output merge of colour output j into one attachment for the covered lanes `cov`.
 template <int N>

@@ -114,13 +114,122 @@ XH_INLINE tvec4<T> per_lane(F f) {
   }
 }
 
+// ---- 16 lanes at once: the common case (sampler_detail) ----
+// RGBA8 textures of power-of-two sizes, linear filtering, no or linear mipmaps, repeat or
+// clamp-to-edge: what the tonal art maps and most glTF textures are. Each step is the one
+// sample_lod and compute_lod (sampler.cpp) take for one lane, in the same order and
+// precision, so every lane gives the reference's bits (Sampler.LanesMatchTheReference
+// checks it); anything else goes lane by lane through the reference itself.
+namespace sampler_detail {
+
+XH_INLINE bool pow2(int n) { return n > 0 && (n & (n - 1)) == 0; }
+
+inline bool fast(const Sampler2D& s) {
+  if (!s.texture || s.texture->empty()) return false;
+  const Texture& t = s.texture->level(0);
+  const SamplerState& st = s.state;
+  auto wrap_ok = [](Wrap w) { return w == Wrap::repeat || w == Wrap::clamp_to_edge; };
+  return t.format() == Format::rgba8 && pow2(t.width()) && pow2(t.height()) && st.min_filter == Filter::linear &&
+         st.mag_filter == Filter::linear && st.mip_filter != MipFilter::nearest && wrap_ok(st.wrap_s) && wrap_ok(st.wrap_t);
+}
+
+// The texel index under the wrap mode, for a level of n texels (n a power of two).
+XH_INLINE vint wrap(vint i, vint n, Wrap w) {
+  return w == Wrap::repeat ? (i & (n - vint(1))) : select(i < vint(0), vint(0), select(n - vint(1) < i, n - vint(1), i));
+}
+
+// sampler.cpp's ifloor: floor as an int, saturated at +-1e9.
+XH_INLINE vint ifloor(vfloat x) {
+  return select(x > vfloat(-1e9f), select(x < vfloat(1e9f), to_int(floor(x)), vint(1000000000)), vint(-1000000000));
+}
+
+// Bilinear on each lane's level d (sample_level).
+XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vfloat u, vfloat v, vint d) {
+  const vmask fu = (u - u) == vfloat(0.0f), fv = (v - v) == vfloat(0.0f);  // finite
+  u = select(fu, u, vfloat(0.0f));
+  v = select(fv, v, vfloat(0.0f));
+  const int w0 = m.level(0).width(), h0 = m.level(0).height();
+  vint w, h;
+  for (int i = 0; i < kLanes; ++i) {
+    w.set(i, std::max(1, w0 >> d[i]));
+    h.set(i, std::max(1, h0 >> d[i]));
+  }
+  const vfloat xs = u * to_float(w) - vfloat(0.5f), ys = v * to_float(h) - vfloat(0.5f);
+  const vint i0 = ifloor(xs), j0 = ifloor(ys);
+  const vfloat a = xs - floor(xs), b = ys - floor(ys);
+  const vint x0 = wrap(i0, w, st.wrap_s), x1 = wrap(i0 + vint(1), w, st.wrap_s);
+  const vint y0 = wrap(j0, h, st.wrap_t), y1 = wrap(j0 + vint(1), h, st.wrap_t);
+  vint t00, t10, t01, t11;
+  for (int i = 0; i < kLanes; ++i) {
+    const Texture& l = m.level(d[i]);
+    const uint32_t* p = l.texels<uint32_t>();
+    const ptrdiff_t r0 = ptrdiff_t(y0[i]) * l.pitch(), r1 = ptrdiff_t(y1[i]) * l.pitch();
+    t00.set(i, int32_t(p[r0 + x0[i]]));
+    t10.set(i, int32_t(p[r0 + x1[i]]));
+    t01.set(i, int32_t(p[r1 + x0[i]]));
+    t11.set(i, int32_t(p[r1 + x1[i]]));
+  }
+  const vfloat a0 = vfloat(1.0f) - a, b0 = vfloat(1.0f) - b;
+  auto channel = [&](int shift) {
+    const vint k(255);
+    const vfloat c00 = unorm8_to_float((t00 >> shift) & k), c10 = unorm8_to_float((t10 >> shift) & k);
+    const vfloat c01 = unorm8_to_float((t01 >> shift) & k), c11 = unorm8_to_float((t11 >> shift) & k);
+    return (c00 * a0 + c10 * a) * b0 + (c01 * a0 + c11 * a) * b;
+  };
+  return tvec4<vfloat>(channel(0), channel(8), channel(16), channel(24));
+}
+
+// sample_lod on 16 lanes.
+XH_INLINE tvec4<vfloat> sample(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
+  const SamplerState& st = s.state;
+  lambda = select(lambda != lambda, vfloat(0.0f), lambda);
+  lambda = select(lambda < vfloat(st.min_lod), vfloat(st.min_lod), select(vfloat(st.max_lod) < lambda, vfloat(st.max_lod), lambda));
+  const int q = s.texture->levels() - 1;
+  const vmask mag = lambda <= vfloat(0.0f);
+  const bool mipmapped = st.mip_filter == MipFilter::linear;
+  const vfloat fl = floor(lambda);
+  vint d1 = select(mag, vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)));
+  if (!mipmapped) d1 = vint(0);
+  const vint d2 = select(vint(q) < d1 + vint(1), vint(q), d1 + vint(1));
+  const tvec4<vfloat> c1 = bilinear(*s.texture, st, u, v, d1);
+  if (!mipmapped) return c1;
+  const vmask two = !mag && !(d1 == d2) && !(lambda >= vfloat(float(q)));
+  if (!any(two)) return c1;
+  const tvec4<vfloat> c2 = bilinear(*s.texture, st, u, v, d2);
+  const vfloat f = lambda - fl;
+  const tvec4<vfloat> mixed = c1 * (vfloat(1.0f) - f) + c2 * f;
+  return tvec4<vfloat>(select(two, mixed.x, c1.x), select(two, mixed.y, c1.y), select(two, mixed.z, c1.z),
+                       select(two, mixed.w, c1.w));
+}
+
+// compute_lod on 16 lanes.
+XH_INLINE vfloat lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, vfloat dvdy) {
+  const float w = float(s.texture->level(0).width()), h = float(s.texture->level(0).height());
+  const vfloat ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
+  const vfloat rho2 = max(ax * ax + ay * ay, bx * bx + by * by);
+  vfloat lambda = log2(rho2) * 0.5f + vfloat(s.state.lod_bias);
+  lambda = select(lambda != lambda, vfloat(0.0f), lambda);
+  return select(lambda < vfloat(s.state.min_lod), vfloat(s.state.min_lod),
+                select(vfloat(s.state.max_lod) < lambda, vfloat(s.state.max_lod), lambda));
+}
+
+}  // namespace sampler_detail
+
 template <class T>
 XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
+  if constexpr (std::is_same_v<T, vfloat>) {
+    if (sampler_detail::fast(s)) return sampler_detail::sample(s, uv.x, uv.y, lod + vfloat(s.state.lod_bias));
+  }
   return per_lane<T>([&](int i) { return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lane(lod, i) + s.state.lod_bias); });
 }
 
 template <class T>
 XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
+  if constexpr (std::is_same_v<T, vfloat>) {
+    if (sampler_detail::fast(s)) {
+      return sampler_detail::sample(s, uv.x, uv.y, sampler_detail::lod(s, dPdx.x, dPdx.y, dPdy.x, dPdy.y));
+    }
+  }
   return per_lane<T>([&](int i) {
     const float lambda = compute_lod(s, lane(dPdx.x, i), lane(dPdx.y, i), lane(dPdy.x, i), lane(dPdy.y, i));
     return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lambda);
@@ -160,8 +269,8 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
         if (t.format() == Format::rgba8) {
           const vint v = load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch());
           const vint m(255);
-          return tvec4<T>(to_float(v & m) / 255.0f, to_float((v >> 8) & m) / 255.0f,
-                          to_float((v >> 16) & m) / 255.0f, to_float((v >> 24) & m) / 255.0f);
+          return tvec4<T>(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
+                          unorm8_to_float((v >> 24) & m));
         }
         if (t.format() == Format::r32f || t.format() == Format::depth32f)
           return tvec4<T>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), T(0.0f), T(0.0f), T(1.0f));

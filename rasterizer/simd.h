@@ -174,6 +174,13 @@ XH_INLINE vfloat to_float(vint a) { return vfloat(__builtin_convertvector(a.v, s
 XH_INLINE int32_t to_int(float a) { return static_cast<int32_t>(a); }
 XH_INLINE float to_float(int32_t a) { return static_cast<float>(a); }
 
+// c / 255 for integer lanes c in 0..255: a unorm8 channel as a float (GL 4.5 eq. 2.1),
+// the division Texture::read does. (Measured: two double multiplies, which round to the
+// same floats for all 256 values, were slower than the division on this machine: GCC
+// splits them into 128-bit halves; and c * (1 / 255.0f) differs for 126 of the 256.)
+XH_INLINE vfloat unorm8_to_float(vint c) { return to_float(c) / 255.0f; }
+XH_INLINE float unorm8_to_float(int32_t c) { return float(c) / 255.0f; }
+
 // Exact functions, lane by lane. The loops vectorize to one instruction where the ISA
 // has it (vsqrtps, vrndscaleps) and stay exact where it does not.
 XH_INLINE vfloat sqrt(vfloat a) {

@@ -108,5 +108,20 @@ TEST(Glsl, ExpLogPowAccuracy) {
   EXPECT_EQ(pow(2.0f, -2), 0.25f);
 }
 
+// unorm8_to_float (simd.h) is the division c / 255 of GL's unorm conversion, for every c,
+// on lanes and on floats.
+TEST(Simd, Unorm8ToFloatIsTheDivision) {
+  for (int b = 0; b < 256; b += 16) {
+    vint c;
+    for (int i = 0; i < 16; ++i) c.set(i, b + i);
+    const vfloat lanes = unorm8_to_float(c);
+    for (int i = 0; i < 16; ++i) {
+      const float want = float(b + i) / 255.0f;
+      ASSERT_EQ(std::bit_cast<uint32_t>(lanes[i]), std::bit_cast<uint32_t>(want)) << b + i;
+      ASSERT_EQ(std::bit_cast<uint32_t>(unorm8_to_float(b + i)), std::bit_cast<uint32_t>(want)) << b + i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace xh

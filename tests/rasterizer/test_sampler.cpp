@@ -4,7 +4,9 @@
 // incomplete textures, texelFetch and textureSize.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <vector>
 
 #include "rasterizer/error.h"
 #include "rasterizer/sampler.h"
@@ -234,6 +236,69 @@ TEST(Sampler, FragmentStageChoosesLevelOneAtTwoToOne) {
     hashes[path] = test::hash(out);
   }
   EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+// The 16-lane sampler (sampler.h, sampler_detail) gives every lane the bits of the float
+// reference, for every sampler it takes and for the ones it leaves to the reference:
+// random coordinates (also far outside [0, 1], NaN and infinite) and derivatives (also
+// zero, so magnification, and huge), with bias and level clamps.
+TEST(Sampler, LanesMatchTheReference) {
+  uint32_t seed = 12345;
+  auto next = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return seed;
+  };
+  auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * float(next() >> 8) / float(1 << 24); };
+  std::vector<std::pair<int, int>> sizes = {{64, 64}, {256, 32}, {1, 8}, {48, 40}};  // the last: not a power of two
+  for (auto [tw, th] : sizes) {
+    Texture base(Format::rgba8, tw, th);
+    for (int y = 0; y < th; ++y)
+      for (int x = 0; x < tw; ++x) base.texels<uint32_t>()[size_t(y) * base.pitch() + x] = next();
+    const MipTexture tex(base, true);
+    for (int variant = 0; variant < 12; ++variant) {
+      Sampler2D sm{&tex, {}};
+      sm.state.wrap_s = variant % 3 == 0 ? Wrap::repeat : variant % 3 == 1 ? Wrap::clamp_to_edge : Wrap::mirrored_repeat;
+      sm.state.wrap_t = variant % 2 ? Wrap::repeat : Wrap::clamp_to_edge;
+      sm.state.mip_filter = variant % 4 == 0 ? MipFilter::none : variant % 4 == 3 ? MipFilter::nearest : MipFilter::linear;
+      if (variant >= 6) {
+        sm.state.lod_bias = uniform(-2.0f, 2.0f);
+        sm.state.min_lod = uniform(-1.0f, 1.0f);
+        sm.state.max_lod = uniform(1.0f, 5.0f);
+      }
+      for (int round = 0; round < 64; ++round) {
+        tvec2<vfloat> uv, dx, dy;
+        vfloat lod;
+        for (int i = 0; i < kLanes; ++i) {
+          const float scale = round % 4 == 0 ? 1e3f : 2.0f;
+          uv.x.set(i, uniform(-scale, scale));
+          uv.y.set(i, uniform(-scale, scale));
+          const float k = std::ldexp(1.0f, int(next() % 14) - 12);  // derivatives 2^-12 .. 2^1
+          dx.x.set(i, uniform(-k, k));
+          dx.y.set(i, uniform(-k, k));
+          dy.x.set(i, round % 7 == 0 ? 0.0f : uniform(-k, k));
+          dy.y.set(i, round % 7 == 0 ? 0.0f : uniform(-k, k));
+          lod.set(i, uniform(-3.0f, 12.0f));
+        }
+        if (round == 5) {
+          uv.x.set(0, std::nanf(""));
+          uv.y.set(1, INFINITY);
+          dx.x.set(2, std::nanf(""));
+          dx.x.set(3, 1e30f);
+        }
+        const tvec4<vfloat> g = textureGrad(sm, uv, dx, dy), l = textureLod(sm, uv, lod);
+        for (int i = 0; i < kLanes; ++i) {
+          const tvec2<float> u1(uv.x[i], uv.y[i]), dx1(dx.x[i], dx.y[i]), dy1(dy.x[i], dy.y[i]);
+          const tvec4<float> gr = textureGrad(sm, u1, dx1, dy1), lr = textureLod(sm, u1, lod[i]);
+          const float want[8] = {gr.x, gr.y, gr.z, gr.w, lr.x, lr.y, lr.z, lr.w};
+          const float got[8] = {g.x[i], g.y[i], g.z[i], g.w[i], l.x[i], l.y[i], l.z[i], l.w[i]};
+          for (int c = 0; c < 8; ++c) {
+            ASSERT_EQ(std::bit_cast<uint32_t>(got[c]), std::bit_cast<uint32_t>(want[c]))
+                << tw << "x" << th << " variant " << variant << " round " << round << " lane " << i << " value " << c;
+          }
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
