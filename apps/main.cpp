@@ -73,6 +73,8 @@ struct RenderOptions {
   float crease_angle = 60.0f;
   bool orbit_given = false;
   std::string output = "crosshatch.png";
+  bool stats = false;              // render --stats
+  std::string stats_json;          // render --stats-json FILE
   std::string backend = "cpu";     // cpu | gl
   std::string gl_device = "auto";  // auto | software
 };
@@ -280,6 +282,61 @@ std::vector<xh::FilterChain> build_chains(const RenderOptions& o) {
   return chains;
 }
 
+// One frame's counters, pass by pass (render --stats).
+void print_stats(const xh::FrameStats& st) {
+  std::printf("  %-20s %10s %10s %10s %10s %10s %12s %12s %9s %9s %9s %9s\n", "pass", "vertices", "prims in", "geom out",
+              "set up", "gs emits", "fragments", "early z rej", "vertex ms", "geom ms", "setup ms", "raster ms");
+  for (const xh::FrameStats::Pass& p : st.pass_stats) {
+    const xh::DrawStats& d = p.draw;
+    std::printf("  %-20s %10llu %10llu %10llu %10llu %10llu %12llu %12llu %9.3f %9.3f %9.3f %9.3f\n", p.name.c_str(),
+                static_cast<unsigned long long>(d.vertices_shaded), static_cast<unsigned long long>(d.primitives_in),
+                static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_setup),
+                static_cast<unsigned long long>(d.geometry_vertices), static_cast<unsigned long long>(d.fragments),
+                static_cast<unsigned long long>(d.early_depth_rejects), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
+                1e3 * d.seconds_setup, 1e3 * d.seconds_raster);
+  }
+  std::printf("  %-20s post passes %.3f ms\n", "total", 1e3 * st.seconds_post);
+}
+
+// JSON string contents (file names may hold quotes and backslashes).
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof(b), "\\u%04x", c);
+      out += b;
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
+std::string stats_json_entry(const std::string& scene, const std::string& chain, int w, int h, const xh::FrameStats& st) {
+  std::string out = "  {\"scene\": \"" + json_escape(scene) + "\", \"filter\": \"" + chain + "\", \"width\": " + std::to_string(w) +
+                    ", \"height\": " + std::to_string(h) + ", \"post_ms\": " + std::to_string(1e3 * st.seconds_post) + ", \"passes\": [";
+  for (size_t i = 0; i < st.pass_stats.size(); ++i) {
+    const xh::DrawStats& d = st.pass_stats[i].draw;
+    char b[640];
+    std::snprintf(b, sizeof(b),
+                  "%s\n    {\"pass\": \"%s\", \"vertices_shaded\": %llu, \"primitives_in\": %llu, \"geometry_invocations\": %llu, "
+                  "\"geometry_vertices\": %llu, \"geometry_vertices_ignored\": %llu, \"primitives_out\": %llu, "
+                  "\"primitives_setup\": %llu, \"blocks\": %llu, \"fragments\": %llu, \"early_depth_rejects\": %llu, "
+                  "\"vertex_ms\": %.4f, \"geometry_ms\": %.4f, \"setup_ms\": %.4f, \"raster_ms\": %.4f}",
+                  i ? "," : "", st.pass_stats[i].name.c_str(), static_cast<unsigned long long>(d.vertices_shaded),
+                  static_cast<unsigned long long>(d.primitives_in), static_cast<unsigned long long>(d.geometry_invocations),
+                  static_cast<unsigned long long>(d.geometry_vertices), static_cast<unsigned long long>(d.geometry_vertices_ignored),
+                  static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_setup),
+                  static_cast<unsigned long long>(d.blocks), static_cast<unsigned long long>(d.fragments),
+                  static_cast<unsigned long long>(d.early_depth_rejects), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
+                  1e3 * d.seconds_setup, 1e3 * d.seconds_raster);
+    out += b;
+  }
+  return out + "\n  ]}";
+}
+
 int render(RenderOptions& o) {
   int w = 0, h = 0;
   parse_size(o.size, w, h);
@@ -291,6 +348,10 @@ int render(RenderOptions& o) {
 #else
   if (o.backend == "gl") no_gl("--backend gl");
 #endif
+  if (o.backend == "gl" && (o.stats || !o.stats_json.empty())) {
+    throw xh::Error("--stats and --stats-json count the CPU pipeline's stages; the GL path has no such counters");
+  }
+  std::vector<std::string> json_entries;
 
   // Every choice is checked before anything is rendered or written.
   std::vector<xh::FilterChain> chains = build_chains(o);
@@ -336,6 +397,9 @@ int render(RenderOptions& o) {
 #endif
       images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache));
     }
+    if (!so.stats_json.empty()) {
+      for (size_t i = 0; i < chains.size(); ++i) json_entries.push_back(stats_json_entry(so.scene, chains[i].name(), w, h, stats[i]));
+    }
     // Folders only now, once there is something to put in them.
     const std::filesystem::path folder = so.all ? std::filesystem::path(output) : std::filesystem::path(output).parent_path();
     if (!folder.empty()) std::filesystem::create_directories(folder);
@@ -354,6 +418,7 @@ int render(RenderOptions& o) {
       std::printf("crosshatch: %s %dx%d, %s, %zu triangles, %llu lines, %llu fragments, %d passes, %d threads, %s path -> %s\n",
                   so.scene.c_str(), w, h, c.name().c_str(), mesh.triangle_count(), static_cast<unsigned long long>(stats[i].lines),
                   static_cast<unsigned long long>(stats[i].fragments), stats[i].passes, renderer.threads(), so.path.c_str(), out.c_str());
+      if (so.stats) print_stats(stats[i]);
     }
     if (so.all) {
       std::vector<std::pair<std::string, const xh::Texture*>> sheet;
@@ -363,8 +428,24 @@ int render(RenderOptions& o) {
       if (!quiet) std::printf("crosshatch: contact sheet of %zu filters -> %s\n", sheet.size(), out.c_str());
     }
   };
+  auto write_json = [&] {
+    if (o.stats_json.empty()) return;
+    std::string text = "[\n";
+    for (size_t i = 0; i < json_entries.size(); ++i) text += json_entries[i] + (i + 1 < json_entries.size() ? ",\n" : "\n");
+    text += "]\n";
+    // Written whole or not at all: a temporary file, then renamed over the target.
+    const std::string tmp = o.stats_json + ".tmp";
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw xh::Error("--stats-json '" + o.stats_json + "': cannot write it");
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), o.stats_json.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      throw xh::Error("--stats-json '" + o.stats_json + "': cannot write it");
+    }
+  };
   if (!batch) {
     render_scene(o, o.output, false);
+    write_json();
     return 0;
   }
 
@@ -394,6 +475,7 @@ int render(RenderOptions& o) {
     }
   }
   if (tty) std::fprintf(stderr, "\r\033[K");
+  write_json();
   std::printf("crosshatch: %zu of %zu scenes rendered, %zu failed\n", files.size() - failed.size(), files.size(), failed.size());
   for (const auto& [file, why] : failed) std::printf("  failed: %s: %s\n", file.c_str(), why.c_str());
   return failed.empty() ? 0 : 1;
@@ -756,6 +838,9 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--all", ro.all, "render every filter into the folder -o names, plus contact_sheet.png");
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
+  render_cmd->add_flag("--stats", ro.stats, "print each pass's counters: vertices, primitives, geometry-stage emits, fragments, "
+                       "early depth rejects, time per stage");
+  render_cmd->add_option("--stats-json", ro.stats_json, "write the same counters as JSON to this file");
   render_cmd->add_option("--backend", ro.backend, "cpu (the tile rasterizer) or gl (the GLSL twins on OpenGL, headless)")
       ->capture_default_str();
   render_cmd->add_option("--gl-device", ro.gl_device, "GL: auto (a GPU if there is one, else Mesa's llvmpipe) or software")

@@ -271,8 +271,9 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     state.offset_factor = plan.offset.x;
     state.offset_units = plan.offset.y;
   }
-  auto count = [&] {
+  auto count = [&](const std::string& pass) {
     const DrawStats& d = r.last_draw();
+    st.pass_stats.push_back({pass, d});
     st.fragments += d.fragments;
     st.vertices += d.vertices_shaded;
     st.primitives += d.primitives_setup;
@@ -303,13 +304,13 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
           } else {
             r.draw_elements(state, fb, program, vspan, Topology::triangles, pib);
           }
-          count();
+          count(chain.surface + " (part)");
         }
         return;
       }
     }
     r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
-    count();
+    count(chain.surface);
   };
 
   if (chain.surface == "diffuse") surface(chain.diffuse);
@@ -342,7 +343,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     ls.line_width = plan.line_width;
     const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
     r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
-    count();
+    count("outlines");
     st.lines += r.last_draw().primitives_out;
   }
 
@@ -363,7 +364,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     DrawState gs = state;
     gs.polygon_offset = false;
     r.draw_elements(gs, gfb, g, vspan, Topology::triangles, ib);
-    count();
+    count("gbuffer");
   }
 
   // ---- 4. post passes ----
@@ -385,7 +386,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       Framebuffer pfb;
       pfb.color[0] = &out;
       r.post(sobel_state, pfb, chain.sobel);
-      count();
+      count("sobel");
       fc.recycle(std::move(current));
       current = std::move(out);
     } else {  // pixelation
@@ -411,7 +412,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
         Framebuffer mfb;
         mfb.color[0] = &means;
         r.post(ms, mfb, mean);
-        count();
+        count("pixelation mean");
         means_view = MipTexture::view(means);
         up.textures = {&means};
       }
@@ -419,7 +420,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       Framebuffer ufb;
       ufb.color[0] = &out;
       r.post(up, ufb, upscale);
-      count();
+      count("pixelation upscale");
       fc.recycle(std::move(means));
       fc.recycle(std::move(current));
       current = std::move(out);

@@ -92,6 +92,12 @@ struct FrameStats {
   int passes = 0;
   // Wall time per stage, summed over the draws (DrawStats), and of the post passes whole.
   double seconds_vertex = 0, seconds_geometry = 0, seconds_setup = 0, seconds_raster = 0, seconds_post = 0;
+  // Every draw and post pass of the frame, in order, with its counters (render --stats).
+  struct Pass {
+    std::string name;  // "toon", "toon (part)" (one per mesh part), "outlines", "gbuffer", "sobel", ...
+    DrawStats draw;
+  };
+  std::vector<Pass> pass_stats;
 };
 
 // What a frame allocates, kept for the next one: render targets, the vertex buffer, and

@@ -145,3 +145,12 @@ if(TARGET crosshatch_gl)
   add_test(NAME cli.bench_both COMMAND crosshatch bench torus:60x50 --filter toon --size 128x96 --frames 2 --backend both --gl-device software)
   set_tests_properties(cli.bench_both PROPERTIES PASS_REGULAR_EXPRESSION "gl/cpu [0-9.]+x")
 endif()
+
+# Per-pass counters (issue 9's --stats): printed, and written whole as JSON.
+add_test(NAME cli.render_stats COMMAND crosshatch render --filter toon+outlines+sobel --size 96x64 --stats -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stats.png)
+set_tests_properties(cli.render_stats PROPERTIES PASS_REGULAR_EXPRESSION "outlines +5408 +9216 +[0-9]+ +[0-9]+ +[0-9]+")
+add_test(NAME cli.render_stats_json COMMAND crosshatch render --all --size 64x48 --stats-json ${CMAKE_CURRENT_BINARY_DIR}/cli_stats.json -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stats_all)
+add_test(NAME cli.render_stats_json_valid COMMAND ${CMAKE_COMMAND} -DFILE=${CMAKE_CURRENT_BINARY_DIR}/cli_stats.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_json.cmake)
+set_tests_properties(cli.render_stats_json_valid PROPERTIES DEPENDS cli.render_stats_json)
+add_test(NAME cli.render_stats_gl_refused COMMAND crosshatch render --backend gl --stats -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stats_gl.png)
+set_tests_properties(cli.render_stats_gl_refused PROPERTIES WILL_FAIL TRUE)

@@ -532,5 +532,30 @@ TEST(Filters, GoldenHashesOnTheDuck) {
   check_golden("Duck", shared_model("Duck/glTF/Duck.gltf"));
 }
 
+// The per-pass counters (render --stats) add up to the frame's totals and name every pass.
+TEST(Filters, PassStatsAddUpToTheFrame) {
+  const Mesh m = make_teapot(4);
+  FrameScene s;
+  s.mesh = &m;
+  s.camera = orbit_camera(m, 160.0f / 120.0f);
+  Renderer r(2);
+  FilterChain c = FilterChain::parse("toon+outlines+sobel+pixelation");
+  c.set("sobel.source=normal");
+  FrameStats st;
+  render_frame(r, s, c, 160, 120, &st);
+  std::vector<std::string> names;
+  uint64_t fragments = 0, emitted = 0;
+  for (const FrameStats::Pass& p : st.pass_stats) {
+    names.push_back(p.name);
+    fragments += p.draw.fragments;
+    if (p.name == "outlines") emitted = p.draw.primitives_out;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"toon", "outlines", "gbuffer", "sobel", "pixelation mean", "pixelation upscale"}));
+  EXPECT_EQ(fragments, st.fragments);
+  EXPECT_EQ(emitted, st.lines);
+  EXPECT_EQ(int(st.pass_stats.size()), st.passes);
+  EXPECT_EQ(st.pass_stats[3].draw.fragments, 160u * 120u);  // a post pass shades every pixel once
+}
+
 }  // namespace
 }  // namespace xh
