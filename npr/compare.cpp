@@ -90,9 +90,12 @@ const std::vector<GlTolerance>& gl_tolerances() {
        "across it: the two differ at line ends and where lines turn (teapot 1080p: 59 pixels); one-pixel lines agree but "
        "for ties. Those pixels are ink against paper, 255 steps each, so the PSNR falls with the image's size for the same "
        "few pixels: 48-51 dB on the teapot at 1080p, 34-40 dB at 128x96 to 400x300 (9-53 pixels)"},
-      {"sobel", 40.0, 0.005,
+      {"sobel", 30.0, 0.005,
        "a one-step colour difference under the kernel can cross the edge threshold and ink a pixel on one side only "
-       "(Suzanne: 0.013%, BoxTextured: 0.028%)"},
+       "(Suzanne: 0.013%, BoxTextured: 0.028% at 800x600): most often over a texture's own edges, where llvmpipe's level "
+       "of detail moves the colour. Those pixels are ink against the image, up to 214 steps, so as with outlines the "
+       "PSNR falls with the image's size: BoxTextured's gooch+sobel is 41 dB at 800x600 and 37.6 dB at 400x300 (70 "
+       "pixels)"},
       {"pixelation", 20.0, 0.01,
        "block means of the image below it: its differences, averaged; anchored, the passes below run at the block "
        "resolution, where each differing pixel (a line end) becomes a pixelSize x pixelSize block: 3 pixels at 45x34 "

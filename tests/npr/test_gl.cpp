@@ -58,7 +58,7 @@ TEST(Compare, EveryFilterHasAToleranceWithAReason) {
   for (const std::string& f : filter_names()) {
     const GlTolerance t = gl_tolerance(f);
     // 40 dB is the aim; the rows under it are ink-against-paper pixels (compare.cpp).
-    EXPECT_GE(t.min_psnr, f == "outlines" ? 30.0 : f == "pixelation" ? 20.0 : 40.0) << f;
+    EXPECT_GE(t.min_psnr, f == "outlines" || f == "sobel" ? 30.0 : f == "pixelation" ? 20.0 : 40.0) << f;
     EXPECT_GT(t.reason.size(), 40u) << f;
   }
   // A chain takes the loosest of its filters' rows.
@@ -230,6 +230,7 @@ std::vector<std::pair<std::string, std::vector<std::string>>> compared_chains() 
     out.push_back({f == "outlines" || f == "sobel" || f == "pixelation" ? "diffuse+" + f : f, {}});
   }
   out.push_back({"toon+outlines", {}});
+  out.push_back({"gooch+sobel", {}});
   out.push_back({"gooch+sobel", {"sobel.source=normal"}});
   out.push_back({"hatching+outlines", {}});
   out.push_back({"diffuse+sobel", {"sobel.source=depth", "sobel.threshold=0.1"}});
