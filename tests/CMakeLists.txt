@@ -123,6 +123,9 @@ if(TARGET crosshatch_gl)
   add_test(NAME cli.render_gl COMMAND crosshatch render --backend gl --gl-device software --filter toon+outlines --size 96x64 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_gl.png)
   add_test(NAME cli.compare_all COMMAND crosshatch compare --all --gl-device software --size 200x150 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_compare)
   set_tests_properties(cli.compare_all PROPERTIES PASS_REGULAR_EXPRESSION "hatching\\+outlines .*\\[ok")
+  # Built with the GL path but run where no context can be made (no Mesa drivers): skipped,
+  # with the one line that says why.
+  set_tests_properties(cli.render_gl cli.compare_all PROPERTIES SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 core context")
   add_test(NAME cli.bad_backend COMMAND crosshatch render --backend vulkan -o ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_backend.png)
   set_tests_properties(cli.bad_backend PROPERTIES WILL_FAIL TRUE)
 else()
@@ -143,7 +146,7 @@ add_test(NAME cli.bench_bad_backend COMMAND crosshatch bench --backend metal)
 set_tests_properties(cli.bench_bad_backend PROPERTIES WILL_FAIL TRUE)
 if(TARGET crosshatch_gl)
   add_test(NAME cli.bench_both COMMAND crosshatch bench torus:60x50 --filter toon --size 128x96 --frames 2 --backend both --gl-device software)
-  set_tests_properties(cli.bench_both PROPERTIES PASS_REGULAR_EXPRESSION "gl/cpu [0-9.]+x")
+  set_tests_properties(cli.bench_both PROPERTIES PASS_REGULAR_EXPRESSION "gl/cpu [0-9.]+x" SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 core context")
 endif()
 
 # Per-pass counters (issue 9's --stats): printed, and written whole as JSON.
