@@ -188,6 +188,26 @@ glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod) {
 }
 
 tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
+  // Scattered coordinates in an RGBA8 level (pixelation's block means and upscale): 16
+  // loads and the same conversion, without a call per lane. Out of line on purpose:
+  // inlined into texelFetch it bloated every fetch site and made the 4x4-block path of
+  // a 3x3 pass 1.8x slower (bench_post: 23.6 -> 41.7 ms).
+  if (t && !t->empty() && lod >= 0 && lod < t->levels() && t->level(lod).format() == Format::rgba8) {
+    const Texture& l = t->level(lod);
+    const uint32_t* p = l.texels<uint32_t>();
+    vint v;
+    vmask inside;
+    for (int i = 0; i < kLanes; ++i) {
+      const int xi = x[i], yi = y[i];
+      const bool in = xi >= 0 && yi >= 0 && xi < l.width() && yi < l.height();
+      inside.set(i, in);
+      v.set(i, in ? int32_t(p[size_t(yi) * size_t(l.pitch()) + size_t(xi)]) : 0);
+    }
+    // Texture::read's conversion (c / 255), on all lanes at once; (0, 0, 0, 1) outside.
+    const vint m(255);
+    return tvec4<vfloat>(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
+                         select(inside, unorm8_to_float((v >> 24) & m), vfloat(1.0f)));
+  }
   tvec4<vfloat> r;
   for (int i = 0; i < kLanes; ++i) {
     const glm::vec4 c = t ? texel_fetch(*t, x[i], y[i], lod) : glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);

@@ -276,22 +276,6 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
           return tvec4<T>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), T(0.0f), T(0.0f), T(1.0f));
       }
     }
-    // Scattered coordinates in an RGBA8 level (pixelation's block means and upscale):
-    // inline, 16 loads, the same conversion; outside the level (0, 0, 0, 1).
-    if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels() &&
-        s.texture->level(lod).format() == Format::rgba8) {
-      const Texture& t = s.texture->level(lod);
-      const vmask inside = !(x < vint(0)) && !(y < vint(0)) && x < vint(t.width()) && y < vint(t.height());
-      const vint at = select(inside, y * vint(t.pitch()) + x, vint(0));
-      const uint32_t* p = t.texels<uint32_t>();
-      vint v;
-      for (int i = 0; i < kLanes; ++i) v.set(i, int32_t(p[at[i]]));
-      const vint m(255);
-      const tvec4<vfloat> c(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
-                            unorm8_to_float((v >> 24) & m));
-      return tvec4<T>(select(inside, c.x, vfloat(0.0f)), select(inside, c.y, vfloat(0.0f)), select(inside, c.z, vfloat(0.0f)),
-                      select(inside, c.w, vfloat(1.0f)));
-    }
     return texel_fetch_lanes(s.texture, x, y, lod);
   }
 }
