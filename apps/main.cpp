@@ -243,15 +243,24 @@ void setup_scene(const RenderOptions& o, int w, int h, SceneSetup& out, const st
     throw xh::Error("--camera " + o.camera + ": the scene has " + std::to_string(cameras.size()) + " cameras");
   }
   if (o.camera == "auto" && !orbit && !cameras.empty()) camera_index = 0;
+  // The benchmark torus keeps the benchmark's camera, model matrix and culling (issue 10);
+  // other meshes are not culled: open ones (the teapot's rims) show their inside.
+  if (torus) {
+    out.scene = xh::torus_benchmark_scene(mesh);
+    return;
+  }
   xh::FrameScene& scene = out.scene;
   scene.mesh = &mesh;
-  // The benchmark torus keeps the benchmark's camera and model matrix (issue 10).
-  const float aspect = float(w) / float(h);
-  scene.camera = torus ? xh::Camera{}
-                 : camera_index >= 0 ? xh::gltf_camera(cameras[size_t(camera_index)], mesh)
-                                     : xh::orbit_camera(mesh, aspect, o.azimuth, o.elevation, o.distance, o.fov);
-  scene.model = torus ? glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0)) : glm::mat4(1.0f);
-  scene.cull_back = torus;  // open meshes (the teapot's rims) show their inside
+  scene.camera = camera_index >= 0 ? xh::gltf_camera(cameras[size_t(camera_index)], mesh)
+                                   : xh::orbit_camera(mesh, float(w) / float(h), o.azimuth, o.elevation, o.distance, o.fov);
+}
+
+// The memory of the largest frame of the chains (no triangles): what a command checks
+// against --max-memory before anything is loaded.
+uint64_t largest_frame_bytes(const std::vector<xh::FilterChain>& chains, int w, int h) {
+  uint64_t bytes = 0;
+  for (const xh::FilterChain& c : chains) bytes = std::max(bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  return bytes;
 }
 
 // The chains a command renders: --filter (with --outlines), or with --all every filter
@@ -367,8 +376,7 @@ int render(RenderOptions& o) {
   }
 
   // Memory: the frames (the largest chain) and, with --all, every image kept for the sheet.
-  uint64_t frame_bytes = 0;
-  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  const uint64_t frame_bytes = largest_frame_bytes(chains, w, h);
   const uint64_t kept = uint64_t(chains.size()) * 4 * uint64_t(w) * uint64_t(h);
   const std::string what = "a " + std::to_string(w) + "x" + std::to_string(h) + " frame";
   check_memory(o, frame_bytes + kept, what);
@@ -596,8 +604,7 @@ int compare(RenderOptions& o) {
   if (std::filesystem::exists(o.output) && !std::filesystem::is_directory(o.output)) {
     throw xh::Error("-o '" + o.output + "': compare writes a folder of images");
   }
-  uint64_t frame_bytes = 0;
-  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  const uint64_t frame_bytes = largest_frame_bytes(chains, w, h);
   check_memory(o, 2 * frame_bytes + 12 * uint64_t(w) * uint64_t(h), "compare at " + std::to_string(w) + "x" + std::to_string(h));
   std::unique_ptr<xh::GlRenderer> gl = make_gl(o);
   SceneSetup setup;
@@ -620,7 +627,7 @@ int compare(RenderOptions& o) {
     r.gl = gl->render_frame(setup.scene, c, w, h);
     r.diff = xh::diff_images(r.cpu, r.gl);
     r.tol = xh::gl_tolerance(r.name);
-    r.ok = r.diff.psnr >= r.tol.min_psnr && r.diff.over_one_fraction() <= r.tol.max_over_one;
+    r.ok = r.tol.accepts(r.diff);
     rows.push_back(std::move(r));
   }
   std::filesystem::create_directories(o.output);
@@ -694,8 +701,7 @@ int bench(RenderOptions& o, int frames, bool json) {
   if (use_gl) no_gl("bench --backend " + o.backend);
 #endif
   std::vector<xh::FilterChain> chains = build_chains(o);
-  uint64_t frame_bytes = 0;
-  for (const xh::FilterChain& c : chains) frame_bytes = std::max(frame_bytes, xh::estimate_frame_bytes(c, w, h, 0));
+  const uint64_t frame_bytes = largest_frame_bytes(chains, w, h);
   SceneSetup setup;
   setup_scene(o, w, h, setup, [&](uint64_t t) { check_memory(o, frame_bytes + xh::kFrameBytesPerTriangle * t, "bench"); });
   xh::Renderer renderer(o.threads);
@@ -725,8 +731,6 @@ int bench(RenderOptions& o, int frames, bool json) {
           row.stages.seconds_setup += st.seconds_setup;
           row.stages.seconds_raster += st.seconds_raster;
           row.stages.seconds_post += st.seconds_post;
-          row.stages.fragments = st.fragments;
-          row.stages.primitives = st.primitives;
         }
       }
 #if CROSSHATCH_HAS_GL
@@ -747,10 +751,10 @@ int bench(RenderOptions& o, int frames, bool json) {
   const char* isa = renderer.isa() == xh::Isa::avx512 ? "avx512" : "generic (SSE2)";
   auto per_frame = [&](double s) { return 1e3 * s / frames; };
   if (json) {
-    std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", o.scene.c_str(), w,
+    std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", json_escape(o.scene).c_str(), w,
                 h, setup.loaded.mesh.triangle_count(), frames);
     std::printf("  \"machine\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gl\": \"%s\",\n  \"filters\": [\n",
-                machine_line().c_str(), isa, renderer.threads(), gl_name.c_str());
+                json_escape(machine_line()).c_str(), isa, renderer.threads(), json_escape(gl_name).c_str());
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       std::printf("    {\"filter\": \"%s\"", r.name.c_str());
@@ -823,18 +827,23 @@ SceneOptionHandles add_scene_options(CLI::App* cmd, RenderOptions& ro) {
   return h;
 }
 
+// The filter chain and its frame-wide settings (build_chains), for render, compare and bench.
+void add_chain_options(CLI::App* cmd, RenderOptions& o) {
+  cmd->add_option("--filter", o.filter, "filters joined by + (crosshatch render --help lists them)")->capture_default_str();
+  cmd->add_flag("--outlines", o.outlines, "add the outlines filter to the chain");
+  cmd->add_option("--light", o.light, "light direction X,Y,Z in world space (the seed's l_dir)")->capture_default_str();
+  cmd->add_option("--background", o.background, "background colour R,G,B in [0, 1]")->capture_default_str();
+  cmd->add_flag("--no-model-colors", o.no_model_colors,
+                "ignore the model's colours (glTF base colour, COLOR_0): use the filter's colour parameter");
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"Crosshatch: a deterministic CPU reference renderer for NPR filters"};
   app.require_subcommand(1);
   RenderOptions ro;
   CLI::App* render_cmd = app.add_subcommand("render", "render a scene with a chain of filters");
   const SceneOptionHandles render_handles = add_scene_options(render_cmd, ro);
-  render_cmd->add_option("--filter", ro.filter, "filters joined by + (see the list below)")->capture_default_str();
-  render_cmd->add_flag("--outlines", ro.outlines, "add the outlines filter to the chain");
-  render_cmd->add_option("--light", ro.light, "light direction X,Y,Z in world space (the seed's l_dir)")->capture_default_str();
-  render_cmd->add_option("--background", ro.background, "background colour R,G,B in [0, 1]")->capture_default_str();
-  render_cmd->add_flag("--no-model-colors", ro.no_model_colors,
-                       "ignore the model's colours (glTF base colour, COLOR_0): use the filter's colour parameter");
+  add_chain_options(render_cmd, ro);
   render_cmd->add_flag("--all", ro.all, "render every filter into the folder -o names, plus contact_sheet.png");
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
@@ -851,12 +860,8 @@ int main(int argc, char** argv) {
   CLI::App* compare_cmd = app.add_subcommand(
       "compare", "render each filter on the CPU and on GL, report PSNR and differences; exit 1 if one is outside its tolerance");
   const SceneOptionHandles compare_handles = add_scene_options(compare_cmd, co);
-  compare_cmd->add_option("--filter", co.filter, "filters joined by +")->capture_default_str();
-  compare_cmd->add_flag("--outlines", co.outlines, "add the outlines filter to the chain");
+  add_chain_options(compare_cmd, co);
   compare_cmd->add_flag("--all", co.all, "every filter, as render --all");
-  compare_cmd->add_option("--light", co.light, "light direction X,Y,Z")->capture_default_str();
-  compare_cmd->add_option("--background", co.background, "background colour R,G,B in [0, 1]")->capture_default_str();
-  compare_cmd->add_flag("--no-model-colors", co.no_model_colors, "ignore the model's colours");
   compare_cmd->add_option("--gl-device", co.gl_device, "auto or software")->capture_default_str();
   compare_cmd->add_option("-o,--output", co.output, "folder for NAME.cpu.png, NAME.gl.png, NAME.diff.png")->capture_default_str();
   RenderOptions vo;
@@ -876,7 +881,7 @@ int main(int argc, char** argv) {
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "time each filter: the median frame time, its spread and the stages (CPU), and against GL with --backend both");
   const SceneOptionHandles bench_handles = add_scene_options(bench_cmd, bo);
-  bench_cmd->add_option("--filter", bo.filter, "filters joined by +")->capture_default_str();
+  add_chain_options(bench_cmd, bo);
   bench_cmd->add_flag("--all", bo.all, "every filter, as render --all");
   bench_cmd->add_option("--frames", bench_frames, "timed frames per filter and backend")->capture_default_str();
   bench_cmd->add_option("--backend", bo.backend, "cpu, gl or both (alternate frames, and the ratio)")->capture_default_str();

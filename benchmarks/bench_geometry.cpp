@@ -18,7 +18,7 @@ void BM_Silhouettes(benchmark::State& st, int nu, int nv) {
   std::vector<uint32_t> adj;
   xh::build_adjacency(scene.mesh.indices, scene.mesh.positions, adj);
   xh::Outline outline;
-  const glm::mat4 model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
+  const glm::mat4 model = xh::torus_benchmark_model();
   outline.set_transforms(xh::make_transforms(xh::Camera{}, model, 1920.0f / 1080.0f));
   xh::Renderer renderer(threads);
   scene.frame(renderer);  // the filled surface the lines are tested against

@@ -48,12 +48,10 @@ void BM_CpuAgainstGl(benchmark::State& st) {
   const int w = int(st.range(2)), h = int(st.range(3)), threads = int(st.range(4));
   static const xh::Mesh teapot = xh::make_teapot();
   static const xh::Mesh ring = xh::make_torus(60, 50);
-  xh::FrameScene scene;
-  scene.mesh = torus ? &ring : &teapot;
-  if (torus) {  // issue 10's scene: its camera (the Camera defaults), model matrix and culling
-    scene.model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
-    scene.cull_back = true;
-  } else {
+  xh::FrameScene scene = xh::torus_benchmark_scene(ring);  // issue 10's scene
+  if (!torus) {
+    scene = xh::FrameScene{};
+    scene.mesh = &teapot;
     scene.camera = xh::orbit_camera(teapot, float(w) / float(h));
   }
   std::string why;

@@ -27,7 +27,7 @@ struct TorusScene {
       verts[i].position = tvec3<float>(mesh.positions[i]);
       verts[i].normal = tvec3<float>(mesh.normals[i]);
     }
-    const glm::mat4 model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
+    const glm::mat4 model = torus_benchmark_model();
     program.set_transforms(make_transforms(Camera{}, model, float(w) / float(h)));
     fb.color[0] = &color;
     fb.depth = &depth;

@@ -5,11 +5,16 @@
 
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "io/mesh.h"
 
 namespace xh {
 
 Mesh make_torus(int nu, int nv, float major_radius = 1.0f, float minor_radius = 0.42f);
+
+// The benchmark scene's model matrix: a rotation of 0.35 rad about x.
+inline glm::mat4 torus_benchmark_model() { return glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1.0f, 0.0f, 0.0f)); }
 
 // Parses "NUxNV" (e.g. "60x50"); throws xh::Error for anything else or counts outside
 // 3..4096.

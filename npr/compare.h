@@ -36,6 +36,7 @@ struct GlTolerance {
   double min_psnr;          // dB
   double max_over_one;      // fraction of pixels allowed to differ by more than 1/255
   std::string reason;
+  bool accepts(const ImageDiff& d) const { return d.psnr >= min_psnr && d.over_one_fraction() <= max_over_one; }
 };
 const std::vector<GlTolerance>& gl_tolerances();
 // A chain's tolerance ("toon+outlines": the loosest of the toon and outlines rows).

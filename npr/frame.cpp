@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "io/torus.h"
 #include "npr/gbuffer.h"
 #include "npr/material.h"
 #include "rasterizer/adjacency.h"
@@ -52,7 +53,8 @@ FramePlan plan_frame(const FrameScene& scene, const FilterChain& chain, int w, i
   if (p.anchored) p.tf.PVM = pixelation_snap_matrix(p.tf.PVM, p.sw, p.sh) * p.tf.PVM;
   p.has_uvs = mesh.uvs.size() == mesh.positions.size();
   p.colored = chain.model_colors && mesh.colors.size() == mesh.positions.size();
-  p.needs_gbuffer = chain.has("sobel") && chain.sobel.source != 0;
+  p.needs_gbuffer = chain.needs_gbuffer();
+  p.hatching_coords = p.has_uvs ? chain.hatching.coords : 1;  // the documented fallback: screen space
   p.line_width = chain.outline.width_for(p.sh);
   // Lines get no polygon offset in GL (§14.6.5): the filled pass is pushed back instead.
   if (chain.outlines) p.offset = Outline::filled_pass_offset(p.line_width);
@@ -164,8 +166,16 @@ void FilterChain::set(const std::string& assignment) {
 
 uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles) {
   uint64_t per_pixel = kFrameBytesPerPixel + kPostBytesPerPixel * chain.post.size();
-  if (chain.has("sobel") && chain.sobel.source != 0) per_pixel += kGBufferBytesPerPixel;
+  if (chain.needs_gbuffer()) per_pixel += kGBufferBytesPerPixel;
   return per_pixel * uint64_t(w) * uint64_t(h) + kFrameBytesPerTriangle * triangles;
+}
+
+FrameScene torus_benchmark_scene(const Mesh& torus) {
+  FrameScene s;
+  s.mesh = &torus;
+  s.model = torus_benchmark_model();
+  s.cull_back = true;
+  return s;
 }
 
 Camera orbit_camera(const Mesh& m, float aspect, float azimuth, float elevation, float distance, float fov) {
@@ -220,6 +230,17 @@ void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& 
   }
 }
 
+const std::vector<uint32_t>& AdjacencyCache::get(const Mesh& m, bool* rebuilt) {
+  const bool stale = of_indices_ != m.indices || of_positions_ != m.positions;
+  if (stale) {
+    build_adjacency(m.indices, m.positions, adjacency_);
+    of_indices_ = m.indices;
+    of_positions_ = m.positions;
+  }
+  if (rebuilt) *rebuilt = stale;
+  return adjacency_;
+}
+
 Texture FrameCache::take(Format format, int width, int height) {
   for (size_t i = free_.size(); i-- > 0;) {
     if (free_[i].format() == format && free_[i].width() == width && free_[i].height() == height) {
@@ -242,16 +263,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
                      FrameCache* cache) {
   // An empty mesh draws the background: nothing to shade is not an error here (the CLI
   // refuses a scene file without triangles, where it is most likely a mistake).
-  if (!scene.mesh) throw Error("render: no mesh");
+  const FramePlan plan = plan_frame(scene, chain, w, h);
   FrameCache local;
   FrameCache& fc = cache ? *cache : local;
   const Mesh& mesh = *scene.mesh;
   FrameStats st;
-  const FramePlan plan = plan_frame(scene, chain, w, h);
   const bool anchored = plan.anchored;
   const int ps = plan.pixel_size, sw = plan.sw, sh = plan.sh;
   const Transforms& tf = plan.tf;
-  const bool has_uvs = plan.has_uvs;
   surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_);
   const std::span<const SurfaceAttribs<float>> vspan(fc.verts_);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
@@ -272,15 +291,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     state.offset_units = plan.offset.y;
   }
   auto count = [&](const std::string& pass) {
-    const DrawStats& d = r.last_draw();
-    st.pass_stats.push_back({pass, d});
-    st.fragments += d.fragments;
-    st.vertices += d.vertices_shaded;
-    st.primitives += d.primitives_setup;
-    st.seconds_vertex += d.seconds_vertex;
-    st.seconds_geometry += d.seconds_geometry;
-    st.seconds_setup += d.seconds_setup;
-    st.seconds_raster += d.seconds_raster;
+    st.pass_stats.push_back({pass, r.last_draw()});
+    st.fragments += r.last_draw().fragments;
     ++st.passes;
   };
 
@@ -321,19 +333,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     // Ink on paper: the model's colours and textures are not drawn.
     chain.hatching.use_map(shared_tonal_art_map());
     const int coords = chain.hatching.coords;
-    if (!has_uvs) chain.hatching.coords = 1;  // the documented fallback: screen space
+    chain.hatching.coords = plan.hatching_coords;
     surface(chain.hatching);
     chain.hatching.coords = coords;
   }
 
   // ---- 2. outlines ----
   if (chain.outlines) {
-    std::vector<uint32_t>& adj = fc.adjacency_;
-    if (fc.adjacency_of_indices_ != mesh.indices || fc.adjacency_of_positions_ != mesh.positions) {
-      build_adjacency(mesh.indices, mesh.positions, adj);
-      fc.adjacency_of_indices_ = mesh.indices;
-      fc.adjacency_of_positions_ = mesh.positions;
-    }
+    const std::vector<uint32_t>& adj = fc.adjacency_.get(mesh);
     chain.outline.set_transforms(tf);
     DrawState ls;
     ls.viewport = state.viewport;
@@ -368,7 +375,13 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   }
 
   // ---- 4. post passes ----
-  const FrameStats before_post = st;
+  // The draws' stages are timed above; the post passes whole (seconds_post).
+  for (const FrameStats::Pass& p : st.pass_stats) {
+    st.seconds_vertex += p.draw.seconds_vertex;
+    st.seconds_geometry += p.draw.seconds_geometry;
+    st.seconds_setup += p.draw.seconds_setup;
+    st.seconds_raster += p.draw.seconds_raster;
+  }
   const auto post_start = std::chrono::steady_clock::now();
   Texture current = std::move(color);
   for (const std::string& p : chain.post) {
@@ -426,14 +439,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       current = std::move(out);
     }
   }
-  if (!chain.post.empty()) {
-    // The post passes' time is theirs alone, not the draws' stages.
-    st.seconds_post = std::chrono::duration<double>(std::chrono::steady_clock::now() - post_start).count();
-    st.seconds_vertex = before_post.seconds_vertex;
-    st.seconds_geometry = before_post.seconds_geometry;
-    st.seconds_setup = before_post.seconds_setup;
-    st.seconds_raster = before_post.seconds_raster;
-  }
+  if (!chain.post.empty()) st.seconds_post = std::chrono::duration<double>(std::chrono::steady_clock::now() - post_start).count();
   if (current.width() != w || current.height() != h) {
     throw Error("render: internal: the frame ended at " + std::to_string(current.width()) + "x" +
                 std::to_string(current.height()));

@@ -64,6 +64,8 @@ struct FilterChain {
   static FilterChain parse(const std::string& names);
   std::string name() const;
   bool has(const std::string& filter) const;
+  // Sobel on normals or depth: the frame draws the G-buffer too.
+  bool needs_gbuffer() const { return has("sobel") && sobel.source != 0; }
   // The surface filter's colour parameter (white for hatching, which draws ink on paper).
   glm::vec3 surface_color() const;
 
@@ -87,8 +89,6 @@ struct FrameScene {
 struct FrameStats {
   uint64_t fragments = 0;   // shaded, every pass
   uint64_t lines = 0;       // emitted by the outline geometry stage
-  uint64_t vertices = 0;    // shaded, every draw
-  uint64_t primitives = 0;  // after clipping and culling, every draw
   int passes = 0;
   // Wall time per stage, summed over the draws (DrawStats), and of the post passes whole.
   double seconds_vertex = 0, seconds_geometry = 0, seconds_setup = 0, seconds_raster = 0, seconds_post = 0;
@@ -98,6 +98,19 @@ struct FrameStats {
     DrawStats draw;
   };
   std::vector<Pass> pass_stats;
+};
+
+// The adjacency index buffer (GL_TRIANGLES_ADJACENCY, adjacency.h) of the last mesh it was
+// asked for, rebuilt only when the mesh's indices or positions change: what both backends
+// keep between frames for the outline pass.
+class AdjacencyCache {
+ public:
+  // The buffer for m; *rebuilt (when given) says whether it was built anew by this call.
+  const std::vector<uint32_t>& get(const Mesh& m, bool* rebuilt = nullptr);
+
+ private:
+  std::vector<uint32_t> adjacency_, of_indices_;
+  std::vector<glm::vec3> of_positions_;
 };
 
 // What a frame allocates, kept for the next one: render targets, the vertex buffer, and
@@ -118,8 +131,7 @@ class FrameCache {
   friend Texture render_frame(Renderer&, const FrameScene&, FilterChain&, int, int, FrameStats*, FrameCache*);
   std::vector<Texture> free_;
   std::vector<SurfaceAttribs<float>> verts_;
-  std::vector<uint32_t> adjacency_, adjacency_of_indices_;
-  std::vector<glm::vec3> adjacency_of_positions_;
+  AdjacencyCache adjacency_;
 };
 
 // The vertex buffer every pass of a frame reads (attribs.h): the mesh's positions,
@@ -144,6 +156,7 @@ struct FramePlan {
   bool has_uvs = false;    // the mesh has a uv per vertex
   bool colored = false;    // the model's colours are used
   bool needs_gbuffer = false;
+  int hatching_coords = 0;          // hatching.coords, or 1 (screen space) for a mesh without uvs
   float line_width = 1.0f;          // the outlines' glLineWidth at this size
   glm::vec2 offset{0.0f, 0.0f};     // the filled pass's glPolygonOffset, with outlines
   float depth_scale = 1.0f;         // the G-buffer's distance unit: 1 / the scene's radius
@@ -166,6 +179,11 @@ const TonalArtMap& shared_tonal_art_map();
 inline constexpr uint64_t kFrameBytesPerPixel = 12, kGBufferBytesPerPixel = 20, kPostBytesPerPixel = 4;
 inline constexpr uint64_t kFrameBytesPerTriangle = 300;
 uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles);
+
+// The benchmark scene of issue 10 around a torus mesh (make_torus): the default Camera
+// (eye (0, 2, 3.6) looking at the origin, 40 degrees, near 0.5, far 20), the model rotated
+// by torus_benchmark_model(), back faces culled.
+FrameScene torus_benchmark_scene(const Mesh& torus);
 
 // A camera that frames the mesh's bounding sphere, from `azimuth` and `elevation` degrees
 // (0, 0: looking down -z; positive elevation from above) at `distance` radii (0: fit the

@@ -143,7 +143,6 @@ XH_INLINE vfloat saturate(vfloat c) {  // NaN -> 0, as float_to_unorm8
   return select(c > vfloat(0.0f), select(c < vfloat(1.0f), c, vfloat(1.0f)), vfloat(0.0f));
 }
 XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate(c) * 255.0f + 0.5f); }
-XH_INLINE vfloat from_unorm8(vint v) { return unorm8_to_float(v & vint(255)); }
 
 // Output merge of colour output j into one attachment for the covered lanes `cov`.
 template <int N>
@@ -165,8 +164,7 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       if (bs.enable) {
         // Fixed-point targets: source, destination and factors are clamped to [0, 1].
         src = tvec4<vfloat>(saturate(src.x), saturate(src.y), saturate(src.z), saturate(src.w));
-        tvec4<vfloat> d(from_unorm8(dst), from_unorm8(dst >> 8), from_unorm8(dst >> 16),
-                        from_unorm8(dst >> 24));
+        tvec4<vfloat> d = unpack_rgba8(dst);
         if (srgb) {
           for (int i = 0; i < 16; ++i) {
             d.x.set(i, srgb_to_linear(d.x[i]));

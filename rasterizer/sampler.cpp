@@ -203,10 +203,10 @@ tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& 
       inside.set(i, in);
       v.set(i, in ? int32_t(p[size_t(yi) * size_t(l.pitch()) + size_t(xi)]) : 0);
     }
-    // Texture::read's conversion (c / 255), on all lanes at once; (0, 0, 0, 1) outside.
-    const vint m(255);
-    return tvec4<vfloat>(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
-                         select(inside, unorm8_to_float((v >> 24) & m), vfloat(1.0f)));
+    // Texture::read's conversion on all lanes at once; (0, 0, 0, 1) outside.
+    tvec4<vfloat> c = unpack_rgba8(v);
+    c.w = select(inside, c.w, vfloat(1.0f));
+    return c;
   }
   tvec4<vfloat> r;
   for (int i = 0; i < kLanes; ++i) {

@@ -91,6 +91,12 @@ float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float 
 glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod);  // (0,0,0,1) outside
 // texel_fetch on 16 lanes (t may be null: incomplete, (0,0,0,1)).
 tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod);
+// 16 packed RGBA8 texels as floats, each channel c / 255 as Texture::read converts it.
+XH_INLINE tvec4<vfloat> unpack_rgba8(vint v) {
+  const vint m(255);
+  return tvec4<vfloat>(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
+                       unorm8_to_float((v >> 24) & m));
+}
 
 // ---- GLSL built-ins, for T = float or vfloat ----
 
@@ -143,6 +149,12 @@ XH_INLINE vint ifloor(vfloat x) {
   return select(x > vfloat(-1e9f), select(x < vfloat(1e9f), to_int(floor(x)), vint(1000000000)), vint(-1000000000));
 }
 
+// A NaN level of detail is the base level's; then GL's min/max LOD clamp.
+XH_INLINE vfloat clamp_lod(vfloat lambda, const SamplerState& st) {
+  lambda = select(lambda != lambda, vfloat(0.0f), lambda);
+  return select(lambda < vfloat(st.min_lod), vfloat(st.min_lod), select(vfloat(st.max_lod) < lambda, vfloat(st.max_lod), lambda));
+}
+
 // Bilinear on each lane's level d (sample_level).
 XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vfloat u, vfloat v, vint d) {
   const vmask fu = (u - u) == vfloat(0.0f), fv = (v - v) == vfloat(0.0f);  // finite
@@ -182,14 +194,12 @@ XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vf
 // sample_lod on 16 lanes.
 XH_INLINE tvec4<vfloat> sample(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
   const SamplerState& st = s.state;
-  lambda = select(lambda != lambda, vfloat(0.0f), lambda);
-  lambda = select(lambda < vfloat(st.min_lod), vfloat(st.min_lod), select(vfloat(st.max_lod) < lambda, vfloat(st.max_lod), lambda));
+  lambda = clamp_lod(lambda, st);
   const int q = s.texture->levels() - 1;
   const vmask mag = lambda <= vfloat(0.0f);
   const bool mipmapped = st.mip_filter == MipFilter::linear;
   const vfloat fl = floor(lambda);
-  vint d1 = select(mag, vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)));
-  if (!mipmapped) d1 = vint(0);
+  const vint d1 = mipmapped ? select(mag, vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl))) : vint(0);
   const vint d2 = select(vint(q) < d1 + vint(1), vint(q), d1 + vint(1));
   const tvec4<vfloat> c1 = bilinear(*s.texture, st, u, v, d1);
   if (!mipmapped) return c1;
@@ -207,10 +217,7 @@ XH_INLINE vfloat lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, 
   const float w = float(s.texture->level(0).width()), h = float(s.texture->level(0).height());
   const vfloat ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
   const vfloat rho2 = max(ax * ax + ay * ay, bx * bx + by * by);
-  vfloat lambda = log2(rho2) * 0.5f + vfloat(s.state.lod_bias);
-  lambda = select(lambda != lambda, vfloat(0.0f), lambda);
-  return select(lambda < vfloat(s.state.min_lod), vfloat(s.state.min_lod),
-                select(vfloat(s.state.max_lod) < lambda, vfloat(s.state.max_lod), lambda));
+  return clamp_lod(log2(rho2) * 0.5f + vfloat(s.state.lod_bias), s.state);
 }
 
 }  // namespace sampler_detail
@@ -267,10 +274,7 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
       if (block) {
         const ptrdiff_t at = ptrdiff_t(y0) * t.pitch() + x0;
         if (t.format() == Format::rgba8) {
-          const vint v = load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch());
-          const vint m(255);
-          return tvec4<T>(unorm8_to_float(v & m), unorm8_to_float((v >> 8) & m), unorm8_to_float((v >> 16) & m),
-                          unorm8_to_float((v >> 24) & m));
+          return unpack_rgba8(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()));
         }
         if (t.format() == Format::r32f || t.format() == Format::depth32f)
           return tvec4<T>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), T(0.0f), T(0.0f), T(1.0f));

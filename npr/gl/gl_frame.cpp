@@ -12,7 +12,6 @@
 #include <map>
 
 #include "npr/gl/glsl_sources.h"
-#include "rasterizer/adjacency.h"
 #include "rasterizer/error.h"
 
 namespace xh {
@@ -173,9 +172,7 @@ struct GlRenderer::Impl {
   // The mesh as uploaded, to upload only what changed.
   std::vector<SurfaceAttribs<float>> verts, uploaded_verts;
   std::vector<uint32_t> uploaded_indices;
-  std::vector<uint32_t> adjacency, adjacency_of_indices;
-  std::vector<glm::vec3> adjacency_of_positions;
-  size_t adjacency_count = 0;
+  AdjacencyCache adjacency;
   // Base colour textures, held so their address is not reused while cached.
   std::map<const MipTexture*, std::pair<std::shared_ptr<const MipTexture>, GLuint>> textures;
   GLuint tam_light = 0, tam_dark = 0;
@@ -403,13 +400,12 @@ const GlContext& GlRenderer::context() const { return impl_->context; }
 Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats) {
   Impl& g = *impl_;
   g.context.make_current();
-  if (!scene.mesh) throw Error("render: no mesh");
   if (w < 1 || h < 1 || w > g.max_size || h > g.max_size) {
     throw Error("GL: " + std::to_string(w) + "x" + std::to_string(h) + " is outside this driver's 1.." + std::to_string(g.max_size) +
                 " pixels per side");
   }
-  const Mesh& mesh = *scene.mesh;
   const FramePlan plan = plan_frame(scene, chain, w, h);
+  const Mesh& mesh = *scene.mesh;
   FrameStats st;
 
   // The vertex and index buffers: uploaded when they change.
@@ -456,7 +452,7 @@ Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, in
   // ---- 1. surface ----
   const std::string& filter = chain.surface;
   const int coords = chain.hatching.coords;
-  if (filter == "hatching" && !plan.has_uvs) chain.hatching.coords = 1;  // screen space, as the CPU frame
+  chain.hatching.coords = plan.hatching_coords;
   const std::vector<ParamRef> surface_params = filter_params(chain, filter);
   auto surface_program = [&](bool textured) {
     const GLuint p = g.surface_program(chain, filter, textured);
@@ -500,12 +496,9 @@ Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, in
 
   // ---- 2. outlines ----
   if (chain.outlines) {
-    if (g.adjacency_of_indices != mesh.indices || g.adjacency_of_positions != mesh.positions) {
-      build_adjacency(mesh.indices, mesh.positions, g.adjacency);
-      g.adjacency_of_indices = mesh.indices;
-      g.adjacency_of_positions = mesh.positions;
-      glNamedBufferData(g.adjacency_ebo, GLsizeiptr(g.adjacency.size() * sizeof(uint32_t)), g.adjacency.data(), GL_STATIC_DRAW);
-    }
+    bool rebuilt = false;
+    const std::vector<uint32_t>& adj = g.adjacency.get(mesh, &rebuilt);
+    if (rebuilt) glNamedBufferData(g.adjacency_ebo, GLsizeiptr(adj.size() * sizeof(uint32_t)), adj.data(), GL_STATIC_DRAW);
     const GLuint p = g.outline_program(chain);
     set_transforms(p, plan.tf, chain.l_dir);
     set_params(p, "outlines", filter_params(chain, "outlines"));
@@ -515,7 +508,7 @@ Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, in
     glDepthMask(GL_FALSE);
     glLineWidth(plan.line_width);
     glVertexArrayElementBuffer(g.vao, g.adjacency_ebo);
-    draw(GL_TRIANGLES_ADJACENCY, 0, g.adjacency.size());
+    draw(GL_TRIANGLES_ADJACENCY, 0, adj.size());
     glVertexArrayElementBuffer(g.vao, g.ebo);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
@@ -612,27 +605,27 @@ std::vector<GlParamCheck> GlRenderer::check_params(const FilterChain& c) {
   Impl& g = *impl_;
   g.context.make_current();
   FilterChain chain = c;
-  std::vector<std::pair<std::string, std::vector<GLuint>>> filters;
+  // Each filter of the chain and the program the last frame drew it with (0: none yet).
+  std::vector<std::pair<std::string, GLuint>> filters;
   auto find = [&](const std::string& key) {
     auto it = g.programs.find(key);
     return it == g.programs.end() ? 0u : it->second;
   };
-  filters.push_back({chain.surface, {find(chain.surface)}});
-  if (chain.outlines) filters.push_back({"outlines", {find("outlines")}});
+  filters.push_back({chain.surface, find(chain.surface)});
+  if (chain.outlines) filters.push_back({"outlines", find("outlines")});
   for (const std::string& p : chain.post) {
-    if (p == "sobel") filters.push_back({"sobel", {find("sobel.frag")}});
-    else filters.push_back({"pixelation", {find("pixelation_upscale.frag")}});
+    if (p == "sobel") filters.push_back({"sobel", find("sobel.frag")});
+    else filters.push_back({"pixelation", find("pixelation_upscale.frag")});
   }
   std::vector<GlParamCheck> out;
-  for (const auto& [filter, progs] : filters) {
+  for (const auto& [filter, p] : filters) {
     for (const ParamRef& r : filter_params(chain, filter)) {
       GlParamCheck k;
       k.filter = filter;
       k.name = r.name;
       k.host = is_host(filter, r.name);
-      for (GLuint p : progs) {
-        const GLint l = p ? glGetUniformLocation(p, r.name) : -1;
-        if (l < 0) continue;
+      const GLint l = p ? glGetUniformLocation(p, r.name) : -1;
+      if (l >= 0) {
         k.active = true;
         // The value GL holds, written back through a copy of the parameter.
         ParamRef copy = r;
@@ -648,7 +641,6 @@ std::vector<GlParamCheck> GlRenderer::check_params(const FilterChain& c) {
           case ParamType::color: glGetUniformfv(p, l, f); v = glm::vec3(f[0], f[1], f[2]); copy.value = &v; break;
         }
         k.gl_value = param_value(copy);
-        break;
       }
       out.push_back(k);
     }

@@ -269,11 +269,7 @@ TEST(Gl, MatchesTheCpuOnTheTeapot) {
 TEST(Gl, MatchesTheCpuOnTheBenchmarkTorus) {
   REQUIRE_GL();
   const Mesh m = make_torus(60, 50);
-  FrameScene s;
-  s.mesh = &m;
-  s.model = glm::rotate(glm::mat4(1.0f), 0.35f, glm::vec3(1, 0, 0));
-  s.cull_back = true;
-  compare_all(m, s, 480, 270, "torus");
+  compare_all(m, torus_benchmark_scene(m), 480, 270, "torus");
 }
 
 const std::string kSharedModels = std::string(CROSSHATCH_SOURCE_DIR) + "/../shared/models/";
