@@ -11,6 +11,8 @@
 // gets one image per filter and contact_sheet.png.
 //
 //   crosshatch info SCENE [--gltf-scene N|NAME]
+//   crosshatch stages [SCENE] [--filter NAME] [-o DIR]   (every stage's output, index.html)
+//   crosshatch render ... --probe X,Y                    (one pixel's provenance)
 //
 // Exit status: 0 done; 1 a bad scene, value or failed write (one line, "crosshatch:
 // what", on stderr; no partial output is left); 2 a bad command line (unknown option,
@@ -30,9 +32,11 @@
 #include "io/gltf.h"
 #include "io/image.h"
 #include "io/teapot.h"
+#include "io/text.h"
 #include "io/torus.h"
 #include "npr/compare.h"
 #include "npr/frame.h"
+#include "npr/stages.h"
 #include "npr/verify.h"
 #if CROSSHATCH_HAS_GL
 #include "npr/gl/gl_frame.h"
@@ -77,6 +81,7 @@ struct RenderOptions {
   std::string stats_json;          // render --stats-json FILE
   std::string backend = "cpu";     // cpu | gl
   std::string gl_device = "auto";  // auto | software
+  std::string probe;               // render --probe X,Y
 };
 
 #if CROSSHATCH_HAS_GL
@@ -293,53 +298,49 @@ std::vector<xh::FilterChain> build_chains(const RenderOptions& o) {
 
 // One frame's counters, pass by pass (render --stats).
 void print_stats(const xh::FrameStats& st) {
-  std::printf("  %-20s %10s %10s %10s %10s %10s %12s %12s %9s %9s %9s %9s\n", "pass", "vertices", "prims in", "geom out",
-              "set up", "gs emits", "fragments", "early z rej", "vertex ms", "geom ms", "setup ms", "raster ms");
+  auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::printf("  %-20s %9s %9s %9s %9s %9s %9s %9s %9s %10s %10s %11s %10s %10s\n", "pass", "vertices", "prims in", "gs emits",
+              "prims out", "clip away", "culled", "empty", "set up", "fragments", "helpers", "early z rej", "late z rej", "written");
   for (const xh::FrameStats::Pass& p : st.pass_stats) {
     const xh::DrawStats& d = p.draw;
-    std::printf("  %-20s %10llu %10llu %10llu %10llu %10llu %12llu %12llu %9.3f %9.3f %9.3f %9.3f\n", p.name.c_str(),
-                static_cast<unsigned long long>(d.vertices_shaded), static_cast<unsigned long long>(d.primitives_in),
-                static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_setup),
-                static_cast<unsigned long long>(d.geometry_vertices), static_cast<unsigned long long>(d.fragments),
-                static_cast<unsigned long long>(d.early_depth_rejects), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
-                1e3 * d.seconds_setup, 1e3 * d.seconds_raster);
+    std::printf("  %-20s %9llu %9llu %9llu %9llu %9llu %9llu %9llu %9llu %10llu %10llu %11llu %10llu %10llu\n", p.name.c_str(),
+                u(d.vertices_shaded), u(d.primitives_in), u(d.geometry_vertices), u(d.primitives_out), u(d.primitives_clipped_away),
+                u(d.primitives_culled), u(d.primitives_empty), u(d.primitives_setup), u(d.fragments), u(d.helper_fragments),
+                u(d.early_depth_rejects), u(d.late_depth_rejects), u(d.fragments_written));
+  }
+  std::printf("  %-20s %9s %9s %9s %9s %9s\n", "", "vertex ms", "geom ms", "setup ms", "raster ms", "discards");
+  for (const xh::FrameStats::Pass& p : st.pass_stats) {
+    const xh::DrawStats& d = p.draw;
+    std::printf("  %-20s %9.3f %9.3f %9.3f %9.3f %9llu\n", p.name.c_str(), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
+                1e3 * d.seconds_setup, 1e3 * d.seconds_raster, u(d.fragments_discarded));
   }
   std::printf("  %-20s post passes %.3f ms\n", "total", 1e3 * st.seconds_post);
 }
 
-// JSON string contents (file names may hold quotes and backslashes).
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof(b), "\\u%04x", c);
-      out += b;
-      continue;
-    }
-    out += c;
-  }
-  return out;
-}
-
 std::string stats_json_entry(const std::string& scene, const std::string& chain, int w, int h, const xh::FrameStats& st) {
-  std::string out = "  {\"scene\": \"" + json_escape(scene) + "\", \"filter\": \"" + chain + "\", \"width\": " + std::to_string(w) +
+  std::string out = "  {\"scene\": \"" + xh::json_escape(scene) + "\", \"filter\": \"" + chain + "\", \"width\": " + std::to_string(w) +
                     ", \"height\": " + std::to_string(h) + ", \"post_ms\": " + std::to_string(1e3 * st.seconds_post) + ", \"passes\": [";
   for (size_t i = 0; i < st.pass_stats.size(); ++i) {
     const xh::DrawStats& d = st.pass_stats[i].draw;
-    char b[640];
+    char b[1024];
     std::snprintf(b, sizeof(b),
                   "%s\n    {\"pass\": \"%s\", \"vertices_shaded\": %llu, \"primitives_in\": %llu, \"geometry_invocations\": %llu, "
                   "\"geometry_vertices\": %llu, \"geometry_vertices_ignored\": %llu, \"primitives_out\": %llu, "
-                  "\"primitives_setup\": %llu, \"blocks\": %llu, \"fragments\": %llu, \"early_depth_rejects\": %llu, "
+                  "\"primitives_clipped_away\": %llu, \"primitives_clipped\": %llu, \"primitives_culled\": %llu, "
+                  "\"primitives_empty\": %llu, \"primitives_setup\": %llu, \"blocks\": %llu, \"fragments\": %llu, "
+                  "\"helper_fragments\": %llu, \"early_depth_rejects\": %llu, \"fragments_discarded\": %llu, "
+                  "\"late_depth_rejects\": %llu, \"fragments_written\": %llu, "
                   "\"vertex_ms\": %.4f, \"geometry_ms\": %.4f, \"setup_ms\": %.4f, \"raster_ms\": %.4f}",
                   i ? "," : "", st.pass_stats[i].name.c_str(), static_cast<unsigned long long>(d.vertices_shaded),
                   static_cast<unsigned long long>(d.primitives_in), static_cast<unsigned long long>(d.geometry_invocations),
                   static_cast<unsigned long long>(d.geometry_vertices), static_cast<unsigned long long>(d.geometry_vertices_ignored),
-                  static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_setup),
+                  static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_clipped_away),
+                  static_cast<unsigned long long>(d.primitives_clipped), static_cast<unsigned long long>(d.primitives_culled),
+                  static_cast<unsigned long long>(d.primitives_empty), static_cast<unsigned long long>(d.primitives_setup),
                   static_cast<unsigned long long>(d.blocks), static_cast<unsigned long long>(d.fragments),
-                  static_cast<unsigned long long>(d.early_depth_rejects), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
+                  static_cast<unsigned long long>(d.helper_fragments), static_cast<unsigned long long>(d.early_depth_rejects),
+                  static_cast<unsigned long long>(d.fragments_discarded), static_cast<unsigned long long>(d.late_depth_rejects),
+                  static_cast<unsigned long long>(d.fragments_written), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
                   1e3 * d.seconds_setup, 1e3 * d.seconds_raster);
     out += b;
   }
@@ -367,6 +368,20 @@ int render(RenderOptions& o) {
   // A folder of models: each is rendered into OUT/<its path in the folder>/ (with --all)
   // or OUT/<its path>.png; a bad file is reported and the rest go on.
   const bool batch = std::filesystem::is_directory(o.scene);
+  // --probe X,Y: image coordinates (x right, y down from the top-left corner, as an image
+  // viewer shows them); the frame is traced with the pixel in window coordinates (y up).
+  int probe_x = -1, probe_y = -1;
+  if (!o.probe.empty()) {
+    char extra = 0;
+    int px = 0, py = 0;
+    if (std::sscanf(o.probe.c_str(), "%d,%d%c", &px, &py, &extra) != 2 || px < 0 || py < 0 || px >= w || py >= h) {
+      throw xh::Error("--probe '" + o.probe + "': expected X,Y inside the " + std::to_string(w) + "x" + std::to_string(h) +
+                      " image (0,0 is its top-left pixel)");
+    }
+    if (o.all || batch || o.backend != "cpu") throw xh::Error("--probe follows one pixel of one CPU frame: not with --all, a folder or --backend gl");
+    probe_x = px;
+    probe_y = h - 1 - py;
+  }
   if (o.all || batch) {
     if (std::filesystem::exists(o.output) && !std::filesystem::is_directory(o.output)) {
       throw xh::Error("-o '" + o.output + "': " + (batch ? "a folder of scenes" : "--all") + " needs an output folder");
@@ -403,6 +418,14 @@ int render(RenderOptions& o) {
         continue;
       }
 #endif
+      if (probe_x >= 0) {
+        xh::FrameTrace trace;
+        trace.probe_x = probe_x;
+        trace.probe_y = probe_y;
+        images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache, &trace));
+        std::printf("%s", xh::describe_probe(trace, images.back(), probe_x, probe_y).c_str());
+        continue;
+      }
       images.push_back(xh::render_frame(renderer, setup.scene, chains[i], w, h, &stats[i], &cache));
     }
     if (!so.stats_json.empty()) {
@@ -441,15 +464,7 @@ int render(RenderOptions& o) {
     std::string text = "[\n";
     for (size_t i = 0; i < json_entries.size(); ++i) text += json_entries[i] + (i + 1 < json_entries.size() ? ",\n" : "\n");
     text += "]\n";
-    // Written whole or not at all: a temporary file, then renamed over the target.
-    const std::string tmp = o.stats_json + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw xh::Error("--stats-json '" + o.stats_json + "': cannot write it");
-    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), o.stats_json.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw xh::Error("--stats-json '" + o.stats_json + "': cannot write it");
-    }
+    xh::write_text_file(o.stats_json, text, "--stats-json");
   };
   if (!batch) {
     render_scene(o, o.output, false);
@@ -487,6 +502,34 @@ int render(RenderOptions& o) {
   std::printf("crosshatch: %zu of %zu scenes rendered, %zu failed\n", files.size() - failed.size(), files.size(), failed.size());
   for (const auto& [file, why] : failed) std::printf("  failed: %s: %s\n", file.c_str(), why.c_str());
   return failed.empty() ? 0 : 1;
+}
+
+// crosshatch stages: one frame traced, every stage's output and index.html (npr/stages.h).
+int stages(RenderOptions& o) {
+  int w = 0, h = 0;
+  parse_size(o.size, w, h);
+  check_scene_options(o);
+  std::vector<xh::FilterChain> chains = build_chains(o);
+  if (std::filesystem::exists(o.output) && !std::filesystem::is_directory(o.output)) {
+    throw xh::Error("-o '" + o.output + "': stages needs an output folder");
+  }
+  // The frame, plus the trace: six 4-byte maps per pass, copies of its targets, and the
+  // stage images (about as many again).
+  const uint64_t passes = 3 + chains[0].post.size() * 2;
+  const uint64_t frame = largest_frame_bytes(chains, w, h) * 3 + passes * 24 * uint64_t(w) * uint64_t(h);
+  check_memory(o, frame, "stages of a " + std::to_string(w) + "x" + std::to_string(h) + " frame");
+  xh::Renderer renderer(o.threads);
+  if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
+  SceneSetup setup;
+  setup_scene(o, w, h, setup, [&](uint64_t triangles) {
+    check_memory(o, frame + 2 * xh::kFrameBytesPerTriangle * triangles, "stages of " + std::to_string(triangles) + " triangles");
+  });
+  xh::StagesOptions so;
+  so.scene_name = o.scene;
+  const xh::StagesReport rep = xh::write_stages(renderer, setup.scene, chains[0], w, h, o.output, so);
+  std::printf("crosshatch: stages of %s on %s %dx%d: %zu files -> %s\n", chains[0].name().c_str(), o.scene.c_str(), w, h,
+              rep.files.size(), (std::filesystem::path(o.output) / "index.html").string().c_str());
+  return 0;
 }
 
 // crosshatch info SCENE: what the loader made of a scene.
@@ -751,10 +794,10 @@ int bench(RenderOptions& o, int frames, bool json) {
   const char* isa = renderer.isa() == xh::Isa::avx512 ? "avx512" : "generic (SSE2)";
   auto per_frame = [&](double s) { return 1e3 * s / frames; };
   if (json) {
-    std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", json_escape(o.scene).c_str(), w,
+    std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", xh::json_escape(o.scene).c_str(), w,
                 h, setup.loaded.mesh.triangle_count(), frames);
     std::printf("  \"machine\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gl\": \"%s\",\n  \"filters\": [\n",
-                json_escape(machine_line()).c_str(), isa, renderer.threads(), json_escape(gl_name).c_str());
+                xh::json_escape(machine_line()).c_str(), isa, renderer.threads(), xh::json_escape(gl_name).c_str());
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       std::printf("    {\"filter\": \"%s\"", r.name.c_str());
@@ -850,6 +893,9 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--stats", ro.stats, "print each pass's counters: vertices, primitives, geometry-stage emits, fragments, "
                        "early depth rejects, time per stage");
   render_cmd->add_option("--stats-json", ro.stats_json, "write the same counters as JSON to this file");
+  render_cmd->add_option("--probe", ro.probe,
+                         "X,Y: print the provenance of that pixel (0,0 top left): every fragment that reached it, pass by pass, "
+                         "with its primitive, varyings, output and depth test");
   render_cmd->add_option("--backend", ro.backend, "cpu (the tile rasterizer) or gl (the GLSL twins on OpenGL, headless)")
       ->capture_default_str();
   render_cmd->add_option("--gl-device", ro.gl_device, "GL: auto (a GPU if there is one, else Mesa's llvmpipe) or software")
@@ -864,6 +910,15 @@ int main(int argc, char** argv) {
   compare_cmd->add_flag("--all", co.all, "every filter, as render --all");
   compare_cmd->add_option("--gl-device", co.gl_device, "auto or software")->capture_default_str();
   compare_cmd->add_option("-o,--output", co.output, "folder for NAME.cpu.png, NAME.gl.png, NAME.diff.png")->capture_default_str();
+  RenderOptions so;
+  so.output = "stages";
+  so.size = "640x480";
+  CLI::App* stages_cmd = app.add_subcommand(
+      "stages", "write what every stage of one frame produced, and an index.html that walks through them");
+  const SceneOptionHandles stages_handles = add_scene_options(stages_cmd, so);
+  add_chain_options(stages_cmd, so);
+  stages_cmd->add_option("-o,--output", so.output, "folder for the stage images, vertices.csv, stats.json and index.html")
+      ->capture_default_str();
   RenderOptions vo;
   vo.output = "verify";
   CLI::App* verify_cmd = app.add_subcommand(
@@ -906,10 +961,12 @@ int main(int argc, char** argv) {
     given(verify_handles, vo);
     given(compare_handles, co);
     given(bench_handles, bo);
+    given(stages_handles, so);
     if (render_cmd->parsed()) return render(ro);
     if (verify_cmd->parsed()) return verify(vo);
     if (compare_cmd->parsed()) return compare(co);
     if (bench_cmd->parsed()) return bench(bo, bench_frames, bench_json);
+    if (stages_cmd->parsed()) return stages(so);
     if (info_cmd->parsed()) return info(info_scene, info_gltf_scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "crosshatch: %s\n", e.what());

@@ -12,6 +12,7 @@ add_library(crosshatch_io
   ppm.cpp
   teapot.cpp
   teapot_data.cpp
+  text.cpp
   torus.cpp)
 target_include_directories(crosshatch_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosshatch_io PUBLIC crosshatch_rasterizer PRIVATE TinyGLTF::TinyGLTF crosshatch_flags ${CMAKE_DL_LIBS})

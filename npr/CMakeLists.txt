@@ -5,7 +5,8 @@ add_library(crosshatch_npr
   params.cpp
   tonal_art_map.cpp
   verify.cpp
-  compare.cpp)
+  compare.cpp
+  stages.cpp)
 target_include_directories(crosshatch_npr PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosshatch_npr PUBLIC crosshatch_rasterizer crosshatch_io crosshatch_reference PRIVATE crosshatch_flags)
 

@@ -260,7 +260,7 @@ void FrameCache::recycle(Texture&& t) {
 }
 
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats,
-                     FrameCache* cache) {
+                     FrameCache* cache, FrameTrace* trace) {
   // An empty mesh draws the background: nothing to shade is not an error here (the CLI
   // refuses a scene file without triangles, where it is most likely a mistake).
   const FramePlan plan = plan_frame(scene, chain, w, h);
@@ -294,6 +294,30 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     st.pass_stats.push_back({pass, r.last_draw()});
     st.fragments += r.last_draw().fragments;
     ++st.passes;
+    if (trace) {
+      FrameTrace::Pass& tp = trace->passes.back();
+      ++tp.draws;
+      tp.draw += r.last_draw();
+    }
+  };
+  // Tracing: each pass's draws into its own DrawTrace; `low`: the pass runs at the block
+  // resolution, where the probe is the block that holds the final image's pixel.
+  if (trace) trace->passes.clear();
+  auto begin_trace = [&](const std::string& name, const std::string& stage, bool low) {
+    if (!trace) return;
+    FrameTrace::Pass& tp = trace->passes.emplace_back();
+    tp.name = name;
+    tp.stage = stage;
+    const bool in = trace->probe_x >= 0 && trace->probe_y >= 0 && trace->probe_x < w && trace->probe_y < h;
+    tp.trace.probe_x = in ? (low ? trace->probe_x / ps : trace->probe_x) : -1;
+    tp.trace.probe_y = in ? (low ? trace->probe_y / ps : trace->probe_y) : -1;
+    r.set_trace(&tp.trace);
+  };
+  // Called only under `if (trace)`: its arguments are copies of the targets.
+  auto end_trace = [&](std::vector<FrameTrace::Image> outputs, std::vector<FrameTrace::Image> inputs = {}) {
+    r.set_trace(nullptr);
+    trace->passes.back().outputs = std::move(outputs);
+    trace->passes.back().inputs = std::move(inputs);
   };
 
   // ---- 1. surface ----
@@ -325,6 +349,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     count(chain.surface);
   };
 
+  begin_trace(chain.surface, "surface", anchored);
   if (chain.surface == "diffuse") surface(chain.diffuse);
   else if (chain.surface == "toon") surface(chain.toon);
   else if (chain.surface == "rim") surface(chain.rim);
@@ -337,6 +362,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     surface(chain.hatching);
     chain.hatching.coords = coords;
   }
+  if (trace) end_trace({{"colour", color}, {"depth", depth}});
 
   // ---- 2. outlines ----
   if (chain.outlines) {
@@ -349,8 +375,10 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     ls.depth_write = false;
     ls.line_width = plan.line_width;
     const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
+    begin_trace("outlines", "outlines", anchored);
     r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
     count("outlines");
+    if (trace) end_trace({{"colour", color}});
     st.lines += r.last_draw().primitives_out;
   }
 
@@ -370,8 +398,10 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     gfb.depth = &gdepth;
     DrawState gs = state;
     gs.polygon_offset = false;
+    begin_trace("gbuffer", "gbuffer", anchored);
     r.draw_elements(gs, gfb, g, vspan, Topology::triangles, ib);
     count("gbuffer");
+    if (trace) end_trace({{"gbuffer", gbuf}, {"depth", gdepth}});
   }
 
   // ---- 4. post passes ----
@@ -398,8 +428,14 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       sobel_state.textures = {&current, needs_gbuffer ? &gbuf : nullptr};
       Framebuffer pfb;
       pfb.color[0] = &out;
+      begin_trace("sobel", "post", low);
       r.post(sobel_state, pfb, chain.sobel);
       count("sobel");
+      if (trace) {
+        std::vector<FrameTrace::Image> in{{"image", current}};
+        if (needs_gbuffer) in.push_back({"gbuffer", gbuf});
+        if (trace) end_trace({{"colour", out}}, std::move(in));
+      }
       fc.recycle(std::move(current));
       current = std::move(out);
     } else {  // pixelation
@@ -424,16 +460,20 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
         ms.textures = {&current};
         Framebuffer mfb;
         mfb.color[0] = &means;
+        begin_trace("pixelation mean", "post", true);
         r.post(ms, mfb, mean);
         count("pixelation mean");
+        if (trace) end_trace({{"means", means}}, {{"image", current}});
         means_view = MipTexture::view(means);
         up.textures = {&means};
       }
       upscale.means = Sampler2D{&means_view, {}};
       Framebuffer ufb;
       ufb.color[0] = &out;
+      begin_trace("pixelation upscale", "post", false);
       r.post(up, ufb, upscale);
       count("pixelation upscale");
+      if (trace) end_trace({{"colour", out}}, {{"means", low ? current : means}});
       fc.recycle(std::move(means));
       fc.recycle(std::move(current));
       current = std::move(out);

@@ -100,6 +100,29 @@ struct FrameStats {
   std::vector<Pass> pass_stats;
 };
 
+// A frame traced pass by pass (crosshatch stages, render --probe): every pass's draw
+// trace (rasterizer/trace.h) and what it left in its targets. Tracing does not change
+// the image.
+struct FrameTrace {
+  // The final image's pixel to follow (window coordinates, y up; -1: none). Passes at
+  // pixelation's block resolution follow the block that holds it.
+  int probe_x = -1, probe_y = -1;
+  struct Image {
+    std::string name;  // "colour", "depth", "gbuffer", "image", ...
+    Texture texture;
+  };
+  struct Pass {
+    std::string name;   // as FrameStats::Pass, one per pass (a mesh's parts are one)
+    std::string stage;  // "surface", "outlines", "gbuffer" or "post"
+    int draws = 0;
+    DrawStats draw;     // summed over its draws
+    DrawTrace trace;    // probe_x/probe_y: the probe in this pass's framebuffer
+    std::vector<Image> inputs;   // post passes: the textures they sample
+    std::vector<Image> outputs;  // the pass's attachments after it
+  };
+  std::vector<Pass> passes;
+};
+
 // The adjacency index buffer (GL_TRIANGLES_ADJACENCY, adjacency.h) of the last mesh it was
 // asked for, rebuilt only when the mesh's indices or positions change: what both backends
 // keep between frames for the outline pass.
@@ -128,7 +151,7 @@ class FrameCache {
   void recycle(Texture&& t);
 
  private:
-  friend Texture render_frame(Renderer&, const FrameScene&, FilterChain&, int, int, FrameStats*, FrameCache*);
+  friend Texture render_frame(Renderer&, const FrameScene&, FilterChain&, int, int, FrameStats*, FrameCache*, FrameTrace*);
   std::vector<Texture> free_;
   std::vector<SurfaceAttribs<float>> verts_;
   AdjacencyCache adjacency_;
@@ -142,9 +165,9 @@ void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& 
 
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
 // any thread count. With a cache, buffers are reused between frames; give the image back
-// with cache->recycle when done with it.
+// with cache->recycle when done with it. With a trace, every pass is traced into it.
 Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, int w, int h,
-                     FrameStats* stats = nullptr, FrameCache* cache = nullptr);
+                     FrameStats* stats = nullptr, FrameCache* cache = nullptr, FrameTrace* trace = nullptr);
 
 // What every backend of a frame derives from the scene and the chain before drawing (the
 // CPU pipeline here, the GL path in gl/gl_frame.cpp), so the two draw the same passes.

@@ -55,6 +55,7 @@ struct Hatching : SeedSurface {
     tvec3<T> e;
     tvec2<T> uv;
   };
+  static constexpr const char* varying_decl = "vec3 n; vec3 e; vec2 uv;";
 
   // ---- vertex stage: the seed's, plus the texture coordinate ----
   template <class T>

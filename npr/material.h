@@ -33,6 +33,8 @@ struct BaseColorTextured : Surface {
     SurfaceVaryings<T> surface;
     tvec2<T> uv;
   };
+  // The seed surface's outputs (every filter drawn textured has them), then uv.
+  static constexpr const char* varying_decl = "vec3 n; vec3 e; vec3 diffuse; vec2 uv;";
 
   // ---- vertex stage: the filter's, plus the texture coordinate ----
   template <class T>

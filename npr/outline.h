@@ -70,6 +70,7 @@ struct Outline {
   template <class T> struct Varyings {
     tvec3<T> pe;  // eye-space position: the eye is at the origin
   };
+  static constexpr const char* varying_decl = "vec3 pe;";
   template <class T> struct GeomVaryings {};
 
   static constexpr GeometryIn geometry_in = GeometryIn::triangles_adjacency;

@@ -57,6 +57,7 @@ struct SeedSurface {
     tvec3<T> e;
     tvec3<T> diffuse;  // the seed's uniform diffuse, or the model's colour
   };
+  static constexpr const char* varying_decl = "vec3 n; vec3 e; vec3 diffuse;";
 
   // ---- vertex stage ----
   template <class T>

@@ -6,7 +6,8 @@ add_library(crosshatch_rasterizer
   sampler.cpp
   setup.cpp
   texture.cpp
-  thread_pool.cpp)
+  thread_pool.cpp
+  trace.cpp)
 target_include_directories(crosshatch_rasterizer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosshatch_rasterizer
   PUBLIC glm::glm Threads::Threads

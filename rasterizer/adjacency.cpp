@@ -93,7 +93,8 @@ std::vector<uint32_t> weld_positions(std::span<const glm::vec3> positions, float
 }
 
 AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<const glm::vec3> positions,
-                                std::vector<uint32_t>& adjacency, const AdjacencyOptions& options) {
+                                std::vector<uint32_t>& adjacency, const AdjacencyOptions& options,
+                                std::vector<AdjacencyEdge>* audit) {
   if (indices.size() % 3 != 0) {
     throw Error("adjacency: " + std::to_string(indices.size()) + " indices is not a whole number of triangles");
   }
@@ -125,6 +126,10 @@ AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<con
   };
   std::vector<HalfEdge> edges;
   edges.reserve(indices.size());
+  if (audit) audit->clear();
+  auto edge_of = [&](uint32_t he, EdgeKind kind) {
+    return AdjacencyEdge{indices[he], indices[3 * (he / 3) + (he % 3 + 1) % 3], kind};
+  };
   adjacency.resize(indices.size() * 2);
   for (size_t t = 0; t < tris; ++t) {
     const uint32_t w[3] = {weld[indices[3 * t]], weld[indices[3 * t + 1]], weld[indices[3 * t + 2]]};
@@ -135,6 +140,9 @@ AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<con
     }
     if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) {
       ++rep.degenerate_triangles;
+      if (audit) {
+        for (int k = 0; k < 3; ++k) audit->push_back(edge_of(static_cast<uint32_t>(3 * t + k), EdgeKind::degenerate));
+      }
       continue;
     }
     for (int k = 0; k < 3; ++k) {
@@ -148,10 +156,17 @@ AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<con
     size_t j = i + 1;
     while (j < edges.size() && edges[j].key == edges[i].key) ++j;
     const size_t n = j - i;
+    EdgeKind kind = EdgeKind::nonmanifold;
     if (n == 1) {
       ++rep.border_edges;
+      kind = EdgeKind::border;
     } else if (n == 2) {
       ++rep.interior_edges;
+      // The same edge by index, in either direction, or only by position (welded).
+      const AdjacencyEdge e0 = edge_of(edges[i].he, kind), e1 = edge_of(edges[i + 1].he, kind);
+      const bool same = (e0.a == e1.a && e0.b == e1.b) || (e0.a == e1.b && e0.b == e1.a);
+      kind = same ? EdgeKind::interior : EdgeKind::seam;
+      if (!same) ++rep.seam_edges;
       for (int s = 0; s < 2; ++s) {
         const uint32_t he = edges[i + s].he, other = edges[i + 1 - s].he;
         const uint32_t ot = other / 3, ok = other % 3;
@@ -160,6 +175,7 @@ AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<con
     } else {
       ++rep.nonmanifold_edges;
     }
+    if (audit) audit->push_back(edge_of(edges[i].he, kind));
     i = j;
   }
   return rep;

@@ -39,17 +39,30 @@ struct AdjacencyReport {
   size_t unique_positions = 0;  // after welding
   size_t welded_vertices = 0;   // vertices merged into an earlier one with the same position
   size_t interior_edges = 0;    // shared by exactly two triangles
+  size_t seam_edges = 0;        // of those, the ones whose triangles name different vertices
+                                // at the same positions (welded: UV or normal seams)
   size_t border_edges = 0;      // used by one triangle
   size_t nonmanifold_edges = 0; // used by three or more (counted once per edge)
   size_t degenerate_triangles = 0;  // two or three corners at one welded position
+};
+
+// One edge of the mesh, classified (the adjacency audit): a and b are the vertex indices
+// of its first half-edge, in triangle order.
+enum class EdgeKind : uint8_t { interior, seam, border, nonmanifold, degenerate };
+struct AdjacencyEdge {
+  uint32_t a = 0, b = 0;
+  EdgeKind kind = EdgeKind::interior;
 };
 
 // The weld policy alone: weld[v] = the first vertex (in index order) at v's position.
 std::vector<uint32_t> weld_positions(std::span<const glm::vec3> positions, float weld_epsilon = 0.0f);
 
 // Throws xh::Error when the index count is not a multiple of 3 or an index is out of
-// range (naming the first bad one). `adjacency` gets 2 * indices.size() indices.
+// range (naming the first bad one). `adjacency` gets 2 * indices.size() indices. With
+// `edges`, every edge once: first the three of each degenerate triangle (as degenerate)
+// in triangle order, then the others in the order of their welded end points.
 AdjacencyReport build_adjacency(std::span<const uint32_t> indices, std::span<const glm::vec3> positions,
-                                std::vector<uint32_t>& adjacency, const AdjacencyOptions& options = {});
+                                std::vector<uint32_t>& adjacency, const AdjacencyOptions& options = {},
+                                std::vector<AdjacencyEdge>* edges = nullptr);
 
 }  // namespace xh

@@ -19,12 +19,16 @@
 //   static constexpr bool writes_depth = false;     // fragment() sets out.gl_FragDepth
 //   static constexpr bool uses_derivatives = false; // fills gl.dFdx / gl.dFdy
 //   static constexpr Interp interpolation(int c);   // qualifier of fragment input float c
+//   static constexpr const char* varying_decl = "vec3 n; vec3 e;";  // Varyings as GLSL
+//                                                   // (names for traces, trace.h; checked
+//                                                   // against the struct's floats)
 //
 // A geometry stage (GL 4.5 §11.3) is optional; a program that has one declares
 //   static constexpr GeometryIn geometry_in = GeometryIn::triangles_adjacency;
 //   static constexpr GeometryOut geometry_out = GeometryOut::line_strip;
 //   static constexpr int max_vertices = 6;
 //   template <class T> struct GeomVaryings { ... };  // its outputs (default: Varyings)
+//   static constexpr const char* geom_varying_decl = "...";  // optional, as varying_decl
 //   void geometry(const GeometryInputs<Varyings<float>, 6>& in,
 //                 GeometryOutputs<GeomVaryings<float>>& out) const;
 // and then its fragment stage reads GeomVaryings. The geometry stage runs one primitive
@@ -261,6 +265,7 @@ struct PostPass {
     tvec2<T> texCoord;
   };
   template <class T> using Varyings = PostVaryings<T>;
+  static constexpr const char* varying_decl = "vec2 texCoord;";
   template <class T>
   XH_INLINE void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
     out.texCoord = in.texCoord;
@@ -288,5 +293,20 @@ struct fragment_in<P> {
   template <class T> using type = typename P::template GeomVaryings<T>;
 };
 template <class P, class T> using fragment_varyings_t = typename fragment_in<P>::template type<T>;
+
+// The GLSL declarations of the vertex stage's outputs and of the fragment stage's inputs
+// (trace.h names them with these), "" where the program declares none.
+template <class P> constexpr const char* program_varying_decl() {
+  if constexpr (requires { P::varying_decl; }) return P::varying_decl;
+  else return "";
+}
+template <class P> constexpr const char* program_fragment_decl() {
+  if constexpr (requires { typename P::template GeomVaryings<float>; }) {
+    if constexpr (requires { P::geom_varying_decl; }) return P::geom_varying_decl;
+    else return "";
+  } else {
+    return program_varying_decl<P>();
+  }
+}
 
 }  // namespace xh

@@ -17,6 +17,7 @@
 #include "rasterizer/sampler.h"
 #include "rasterizer/setup.h"
 #include "rasterizer/texture.h"
+#include "rasterizer/trace.h"
 
 namespace xh {
 
@@ -33,6 +34,10 @@ struct RasterCounters {
   uint64_t blocks = 0;              // 4x4 blocks with coverage
   uint64_t fragments = 0;           // covered samples that reached the fragment stage
   uint64_t early_depth_rejects = 0;  // samples rejected before shading
+  uint64_t helpers = 0;             // helper invocations: uncovered lanes of shaded 2x2 quads
+  uint64_t discarded = 0;           // fragments the fragment stage discarded
+  uint64_t late_depth_rejects = 0;  // fragments rejected by the depth test after shading
+  uint64_t written = 0;             // fragments merged into the framebuffer
 };
 
 // What the tile workers read for one draw; set up by the Renderer.
@@ -45,7 +50,31 @@ struct RasterJob {
   size_t num_chunks = 0;
   const float* pt = nullptr;  // post-transform vertices, sp->stride floats each
   RasterCounters* counters = nullptr;  // one per tile
+  DrawTrace* trace = nullptr;          // trace.h: null unless the draw is traced
+  int trace_draw = 0;
 };
+
+// Lanes of a block whose pixel lies in [x0, x1] x [y0, y1].
+XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
+  uint32_t cols = 0, m = 0;
+  for (int i = 0; i < 4; ++i) cols |= (bx + i >= x0 && bx + i <= x1 ? 1u : 0u) << i;
+  for (int j = 0; j < 4; ++j) m |= (by + j >= y0 && by + j <= y1 ? cols : 0u) << (4 * j);
+  return m;
+}
+// Lanes of a block inside the render area (only blocks on its border lose any).
+XH_INLINE uint32_t area_lanes(const SetupParams& sp, int bx, int by) {
+  if (bx >= sp.area_x0 && by >= sp.area_y0 && bx + 3 <= sp.area_x1 && by + 3 <= sp.area_y1) return 0xFFFFu;
+  return rect_mask(bx, by, sp.area_x0, sp.area_y0, sp.area_x1, sp.area_y1);
+}
+
+// Helper lanes (GLSL 4.50 §7.1 gl_HelperInvocation): the fragment stage runs on whole 2x2
+// quads so that derivatives exist; a quad with any covered lane runs its uncovered ones
+// too, as helpers whose results are thrown away.
+XH_INLINE uint32_t helper_lanes(uint32_t cov) {
+  // Each quad's lanes folded onto its lower-left lane (bits 0, 2, 8, 10), then spread back.
+  const uint32_t any = (cov | cov >> 1 | cov >> 4 | cov >> 5) & 0x0505u;
+  return (any | any << 1 | any << 4 | any << 5) & ~cov;
+}
 
 namespace raster_detail {
 
@@ -263,6 +292,37 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     dpitch = job.fb.depth->pitch();
     depth = job.fb.depth->texels<float>() + static_cast<size_t>(by) * dpitch + bx;
   }
+  // Tracing (trace.h) sees the block at every exit: what was covered, shaded, kept, written.
+  // Only the reference path has the hooks (a traced draw takes it: the same bytes), so the
+  // fast path pays nothing for them.
+  constexpr bool Traced = Scalar;
+  const bool traced = Traced && job.trace;
+  BlockTrace bt;
+  vfloat trace_depth(0.0f), trace_tested(0.0f);
+  if (traced) {
+    bt.tri = &t;
+    bt.bx = bx;
+    bt.by = by;
+    bt.rasterized = cov;
+    bt.depth_tested = job.depth_test;
+    bt.early = early;
+    if (job.depth_test) trace_depth = load_block(depth, dpitch);
+    trace_tested = z;
+  }
+  auto trace = [&](uint32_t shaded, uint32_t kept, uint32_t written, const float* vary, const float* colors) {
+    bt.shaded = shaded;
+    bt.helpers = helper_lanes(shaded) & area_lanes(*job.sp, bx, by);
+    bt.kept = kept;
+    bt.written = written;
+    bt.z = reinterpret_cast<const float*>(&z);
+    bt.depth_before = job.depth_test ? reinterpret_cast<const float*>(&trace_depth) : nullptr;
+    bt.depth = reinterpret_cast<const float*>(&trace_tested);
+    bt.varyings = vary;
+    bt.K = vary ? K : 0;
+    bt.colors = colors;
+    bt.N = colors ? N : 0;
+    trace_block(*job.trace, job.trace_draw, bt);
+  };
   if constexpr (early) {
     if (job.depth_test) {
       // Early depth test: the fragment stage can neither discard nor change depth, so
@@ -271,12 +331,17 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
       const uint32_t pass = depth_compare(st.depth_func, z, d).bits() & cov;
       counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
       cov = pass;
-      if (!cov) return;
+      if (!cov) {
+        if (traced) trace(0, 0, 0, nullptr, nullptr);
+        return;
+      }
       if (st.depth_write) store_block(depth, dpitch, z, cov);
     }
   }
   counters.blocks += 1;
   counters.fragments += __builtin_popcount(cov);
+  counters.helpers += __builtin_popcount(helper_lanes(cov) & area_lanes(*job.sp, bx, by));
+  const uint32_t shaded = cov;
 
   // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9) from the homogeneous planes
   // (setup.h): a_k = b_k / w, 1/w = sum a_k, so b_k = a_k / (1/w).
@@ -315,6 +380,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     }
   }
   gl.gl_FragCoord = tvec4<vfloat>(fx, fy, z, q);
+  if (traced) bt.frag_w = reinterpret_cast<const float*>(&gl.gl_FragCoord.w);
   gl.gl_FrontFacing = t.front;
   gl.gl_PrimitiveID = static_cast<int>(t.prim_id);
 
@@ -362,28 +428,36 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
       out.gl_FragDepth.set(i, o.gl_FragDepth);
     }
   }
-  if (!cov) return;
+  const float* trace_vary = nullptr;
+  if constexpr (K > 0) trace_vary = reinterpret_cast<const float*>(&vary);
+  const float* trace_colors = reinterpret_cast<const float*>(&out.color[0]);
+  static_assert(sizeof(tvec4<vfloat>) == 4 * sizeof(vfloat));
+  counters.discarded += __builtin_popcount(shaded & ~cov);
+  if (!cov) {
+    if (traced) trace(shaded, 0, 0, trace_vary, nullptr);
+    return;
+  }
+  const uint32_t kept = cov;
 
   if constexpr (!early) {
     if (job.depth_test) {
       const vfloat zf = program_writes_depth<P>() ? saturate(out.gl_FragDepth) : z;
       const vfloat d = load_block(depth, dpitch);
       cov &= depth_compare(st.depth_func, zf, d).bits();
-      if (!cov) return;
+      counters.late_depth_rejects += __builtin_popcount(kept & ~cov);
+      if (traced) trace_tested = zf;
+      if (!cov) {
+        if (traced) trace(shaded, kept, 0, trace_vary, trace_colors);
+        return;
+      }
       if (st.depth_write) store_block(depth, dpitch, zf, cov);
     }
   }
+  counters.written += __builtin_popcount(cov);
   for (int j = 0; j < N; ++j) {
     if (Texture* tex = job.fb.color[j]) merge_color<N>(job, j, *tex, out, bx, by, cov);
   }
-}
-
-// Lanes of a block whose pixel lies in [x0, x1] x [y0, y1].
-XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
-  uint32_t cols = 0, m = 0;
-  for (int i = 0; i < 4; ++i) cols |= (bx + i >= x0 && bx + i <= x1 ? 1u : 0u) << i;
-  for (int j = 0; j < 4; ++j) m |= (by + j >= y0 && by + j <= y1 ? cols : 0u) << (4 * j);
-  return m;
+  if (traced) trace(shaded, kept, cov, trace_vary, trace_colors);
 }
 
 // The varyings of t's vertices, ready for shade_block.

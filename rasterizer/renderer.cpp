@@ -1,6 +1,7 @@
 // The program-independent parts of a draw (see renderer.h): checks, assembly, setup.
 #include "rasterizer/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -205,13 +206,97 @@ void Renderer::gather_geometry(size_t chunks, int stride, int per_prim) {
   });
 }
 
+DrawStats& operator+=(DrawStats& a, const DrawStats& b) {
+  a.vertices_shaded += b.vertices_shaded;
+  a.primitives_in += b.primitives_in;
+  a.geometry_invocations += b.geometry_invocations;
+  a.geometry_vertices += b.geometry_vertices;
+  a.geometry_vertices_ignored += b.geometry_vertices_ignored;
+  a.primitives_out += b.primitives_out;
+  a.primitives_clipped_away += b.primitives_clipped_away;
+  a.primitives_clipped += b.primitives_clipped;
+  a.primitives_culled += b.primitives_culled;
+  a.primitives_empty += b.primitives_empty;
+  a.primitives_setup += b.primitives_setup;
+  a.blocks += b.blocks;
+  a.fragments += b.fragments;
+  a.helper_fragments += b.helper_fragments;
+  a.early_depth_rejects += b.early_depth_rejects;
+  a.fragments_discarded += b.fragments_discarded;
+  a.late_depth_rejects += b.late_depth_rejects;
+  a.fragments_written += b.fragments_written;
+  a.seconds_vertex += b.seconds_vertex;
+  a.seconds_geometry += b.seconds_geometry;
+  a.seconds_setup += b.seconds_setup;
+  a.seconds_raster += b.seconds_raster;
+  return a;
+}
+
 void Renderer::finish_stats(size_t tiles) {
-  for (size_t c = 0; c < num_chunks_; ++c) last_.primitives_setup += chunks_[c].tris.size();
-  for (size_t t = 0; t < tiles; ++t) {
-    last_.blocks += counters_[t].blocks;
-    last_.fragments += counters_[t].fragments;
-    last_.early_depth_rejects += counters_[t].early_depth_rejects;
+  for (size_t c = 0; c < num_chunks_; ++c) {
+    const SetupCounters& k = chunks_[c].counters;
+    last_.primitives_setup += chunks_[c].tris.size();
+    last_.primitives_clipped_away += k.clipped_away;
+    last_.primitives_clipped += k.clipped;
+    last_.primitives_culled += k.culled;
+    last_.primitives_empty += k.empty;
   }
+  for (size_t t = 0; t < tiles; ++t) {
+    const RasterCounters& k = counters_[t];
+    last_.blocks += k.blocks;
+    last_.fragments += k.fragments;
+    last_.helper_fragments += k.helpers;
+    last_.early_depth_rejects += k.early_depth_rejects;
+    last_.fragments_discarded += k.discarded;
+    last_.late_depth_rejects += k.late_depth_rejects;
+    last_.fragments_written += k.written;
+  }
+}
+
+void Renderer::trace_begin(int width, int height, int vertex_stride, size_t vertices, const char* vdecl,
+                           const char* fdecl) {
+  DrawTrace& t = *trace_;
+  if (t.width == 0) {
+    t.width = width;
+    t.height = height;
+    const size_t n = static_cast<size_t>(width) * height;
+    for (std::vector<uint32_t>* m : {&t.rasterized, &t.shaded, &t.helpers, &t.written, &t.primitive, &t.draw}) m->assign(n, 0);
+  } else if (t.width != width || t.height != height) {
+    throw Error("trace: a draw into " + std::to_string(width) + "x" + std::to_string(height) + " after draws into " +
+                std::to_string(t.width) + "x" + std::to_string(t.height) + " (one trace per framebuffer size)");
+  }
+  if (t.vertex_stride != vertex_stride || t.vertex_out.size() != vertices * vertex_stride) {
+    t.vertex_stride = vertex_stride;
+    t.vertex_out.assign(vertices * vertex_stride, 0.0f);
+    t.vertex_shaded.assign(vertices, 0);
+  }
+  t.vertex_decl = vdecl;
+  t.fragment_decl = fdecl;
+}
+
+void Renderer::trace_vertices(const VertexSource& src, int stride) {
+  DrawTrace& t = *trace_;
+  const size_t lo = src.indices ? 0 : src.first;
+  const size_t hi = src.indices ? src.vertex_count : src.first + src.count;
+  for (size_t v = lo; v < hi && v < t.vertex_shaded.size(); ++v) {
+    if (src.indices && !referenced_[v]) continue;
+    t.vertex_shaded[v] = 1;
+    std::copy_n(pt_.data() + v * stride, stride, t.vertex_out.data() + v * stride);
+  }
+}
+
+void Renderer::trace_geometry(int stride, int per_prim) {
+  DrawTrace& t = *trace_;
+  const uint32_t base = static_cast<uint32_t>(t.geometry_out.size() / std::max(stride, 1));
+  if (t.geometry_stride != 0 && (t.geometry_stride != stride || t.geometry_per_prim != per_prim)) {
+    throw Error("trace: geometry stages with different outputs in one trace");
+  }
+  t.geometry_stride = stride;
+  t.geometry_per_prim = per_prim;
+  t.geometry_inputs += last_.geometry_invocations;
+  t.geometry_out.insert(t.geometry_out.end(), gpt_.begin(), gpt_.end());
+  for (uint32_t v : gprims_) t.geometry_prims.push_back(base + v);
+  t.geometry_source.insert(t.geometry_source.end(), gids_.begin(), gids_.end());
 }
 
 }  // namespace xh

@@ -25,6 +25,7 @@
 #include "rasterizer/setup.h"
 #include "rasterizer/state.h"
 #include "rasterizer/thread_pool.h"
+#include "rasterizer/trace.h"
 
 namespace xh {
 
@@ -42,13 +43,26 @@ struct DrawStats {
   uint64_t geometry_vertices = 0;          // emitted (within max_vertices)
   uint64_t geometry_vertices_ignored = 0;  // emitted beyond max_vertices
   uint64_t primitives_out = 0;             // after the geometry stage (= primitives_in without)
+  // Clipping and culling (setup.h): primitives dropped whole by clipping, cut into pieces
+  // by it, culled by facing, and with no area or no pixel centre in the render area.
+  uint64_t primitives_clipped_away = 0;
+  uint64_t primitives_clipped = 0;
+  uint64_t primitives_culled = 0;
+  uint64_t primitives_empty = 0;
   uint64_t primitives_setup = 0;  // records after clipping, culling and empty-box rejection
   uint64_t blocks = 0;
-  uint64_t fragments = 0;
-  uint64_t early_depth_rejects = 0;
+  uint64_t fragments = 0;            // fragment stage invocations for covered samples
+  uint64_t helper_fragments = 0;     // helper lanes of the covered 2x2 quads (raster.h)
+  uint64_t early_depth_rejects = 0;  // before the fragment stage
+  uint64_t fragments_discarded = 0;
+  uint64_t late_depth_rejects = 0;   // after the fragment stage (programs that discard or write depth)
+  uint64_t fragments_written = 0;    // passed every test: merged into the framebuffer
   // Wall time of each phase, in seconds (the only numbers here that vary run to run).
   double seconds_vertex = 0, seconds_geometry = 0, seconds_setup = 0, seconds_raster = 0;
 };
+
+// Sums b's counters and times into a (a pass drawn in several draws).
+DrawStats& operator+=(DrawStats& a, const DrawStats& b);
 
 class Renderer {
  public:
@@ -63,6 +77,12 @@ class Renderer {
   Isa isa() const { return isa_; }  // never automatic: what runs
 
   const DrawStats& last_draw() const { return last_; }
+
+  // Traces the draws that follow into *t (trace.h) until set_trace(nullptr). The trace's
+  // maps are sized to the first traced draw's framebuffer; later draws into another size
+  // are refused (xh::Error). Traced draws shade on the reference path (the same bytes,
+  // slower): the fast path carries no trace hooks.
+  void set_trace(DrawTrace* t) { trace_ = t; }
 
   // glClearBuffer* on the pool: bands of rows in parallel (same bytes as Texture::clear).
   void clear(Texture& t, const glm::vec4& color);
@@ -153,6 +173,11 @@ class Renderer {
   std::vector<RasterCounters> counters_;  // per tile
   std::vector<uint64_t> shaded_;          // vertices shaded per vertex chunk
   DrawStats last_;
+  DrawTrace* trace_ = nullptr;
+  // What a traced draw keeps beyond the tile loop's maps (renderer.cpp).
+  void trace_begin(int width, int height, int vertex_stride, size_t vertices, const char* vdecl, const char* fdecl);
+  void trace_vertices(const VertexSource& src, int stride);
+  void trace_geometry(int stride, int per_prim);
 };
 
 namespace vertex_detail {
@@ -308,6 +333,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   constexpr int KF = float_count<fragment_in<P>::template type>();
   constexpr int N = program_outputs<P>();
   static_assert(N >= 1 && N <= kMaxDrawBuffers, "outputs must be 1..8 (GL_MAX_DRAW_BUFFERS)");
+  static_assert(program_varying_decl<P>()[0] == 0 || glsl_decl_floats(program_varying_decl<P>()) == K,
+                "varying_decl must declare the Varyings' floats, in order");
+  static_assert(program_fragment_decl<P>()[0] == 0 || glsl_decl_floats(program_fragment_decl<P>()) == KF,
+                "geom_varying_decl must declare the GeomVaryings' floats, in order");
   constexpr bool gs = program_has_geometry<P>();
   last_ = DrawStats{};
 
@@ -330,6 +359,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   const auto t0 = clock::now();
   vertex_stage(program, vertices.data(), src, stride);
   const auto t1 = clock::now();
+  if (trace_) {
+    trace_begin(width, height, stride, vertices.size(), program_varying_decl<P>(), program_fragment_decl<P>());
+    trace_vertices(src, stride);
+  }
 
   PrimitiveList list;
   const float* pt = pt_.data();
@@ -341,6 +374,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     const size_t n = prims_.size() / geometry_in_vertices(P::geometry_in);
     last_.primitives_in = n;
     geometry_stage(program, n, stride);
+    if (trace_) trace_geometry(4 + KF, P::geometry_out == GeometryOut::points ? 1 : P::geometry_out == GeometryOut::line_strip ? 2 : 3);
     list.cls = P::geometry_out == GeometryOut::points       ? PrimitiveClass::points
                : P::geometry_out == GeometryOut::line_strip ? PrimitiveClass::lines
                                                             : PrimitiveClass::triangles;
@@ -381,7 +415,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
   counters_.assign(tiles, RasterCounters{});
   job.counters = counters_.data();
-  const bool scalar = path_ == ShadingPath::scalar;
+  job.trace = trace_;
+  if (trace_) job.trace_draw = trace_->draws++;
+  // A traced draw shades on the reference path, the one with the trace hooks (raster.h).
+  const bool scalar = path_ == ShadingPath::scalar || trace_;
   const bool wide = isa_ == Isa::avx512;
   pool_.parallel_for(tiles, [&](size_t tile, int) {
     using namespace raster_detail;

@@ -85,14 +85,19 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src,
   const WinVertex a = pa;
   WinVertex b = pb, c = pc;
   int64_t area2 = int64_t(b.X - a.X) * (c.Y - a.Y) - int64_t(c.X - a.X) * (b.Y - a.Y);
-  if (area2 == 0) return;  // zero area: no sample can be inside
+  if (area2 == 0) {  // zero area: no sample can be inside
+    ++chunk.counters.empty;
+    return;
+  }
   const bool ccw = area2 > 0;
   // Facing from the sign of the window-space area (GL 4.5 §14.6.1, eq. 14.8). A piece of
   // a clipped triangle keeps the winding of its triangle.
   const bool front = ccw == (sp.front_face == FrontFace::ccw);
-  if (sp.cull == CullFace::front_and_back) return;
-  if (sp.cull == CullFace::front && front) return;
-  if (sp.cull == CullFace::back && !front) return;
+  if (sp.cull == CullFace::front_and_back || (sp.cull == CullFace::front && front) ||
+      (sp.cull == CullFace::back && !front)) {
+    ++chunk.counters.culled;
+    return;
+  }
   if (!ccw) std::swap(b, c);
   const WinVertex* v[3] = {&a, &b, &c};
 
@@ -105,7 +110,10 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src,
   t.x1 = static_cast<int32_t>(std::min<int64_t>(floor_div(maxX - half, kSubpixels), sp.area_x1));
   t.y0 = static_cast<int32_t>(std::max<int64_t>(floor_div(minY - half + kSubpixels - 1, kSubpixels), sp.area_y0));
   t.y1 = static_cast<int32_t>(std::min<int64_t>(floor_div(maxY - half, kSubpixels), sp.area_y1));
-  if (t.x0 > t.x1 || t.y0 > t.y1) return;  // between pixel centres, or outside the area
+  if (t.x0 > t.x1 || t.y0 > t.y1) {  // between pixel centres, or outside the area
+    ++chunk.counters.empty;
+    return;
+  }
 
   for (int k = 0; k < 3; ++k) {
     const WinVertex& i = *v[(k + 1) % 3];
@@ -141,7 +149,10 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src,
   cross(h[2], h[0], row[1]);
   cross(h[0], h[1], row[2]);
   const double det = h[0][0] * row[0][0] + h[0][1] * row[0][1] + h[0][2] * row[0][2];
-  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return;  // degenerate through the eye
+  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) {  // degenerate through the eye
+    ++chunk.counters.empty;
+    return;
+  }
   const double inv = 1.0 / det;
   double pl[3][3];  // pl[i] = {o, x, y} of the plane of a_i
   for (int i = 0; i < 3; ++i) {
@@ -258,6 +269,7 @@ SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, i
 
 void reset_chunk(Chunk& chunk, int tiles) {
   chunk.tris.clear();
+  chunk.counters = SetupCounters{};
   if (static_cast<int>(chunk.bins.size()) < tiles) chunk.bins.resize(tiles);
   for (int i = 0; i < tiles; ++i) chunk.bins[i].clear();
 }
@@ -281,8 +293,11 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
   const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode, c2 = win[r2].outcode;
   // Non-finite positions have no defined window position: the primitive is dropped.
-  if ((c0 | c1 | c2) & kNonFinite) return;
-  if (c0 & c1 & c2) return;  // entirely outside one plane
+  // (non-finite) or entirely outside one plane
+  if (((c0 | c1 | c2) & kNonFinite) || (c0 & c1 & c2)) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
 
   const int stride = sp.stride;
   const Clip p[3] = {to_clip(pt + size_t(r0) * stride), to_clip(pt + size_t(r1) * stride),
@@ -327,12 +342,16 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
     n = m;
     cur ^= 1;
   }
-  if (n < 3) return;
   WinVertex w[kMaxPolygon];
   for (int i = 0; i < n; ++i) {
-    if (!(buf[cur][i].w > 0.0)) return;  // only the eye point itself can get here
-    w[i] = project(buf[cur][i], sp);
+    if (!(buf[cur][i].w > 0.0)) n = 0;  // only the eye point itself can get here
+    else w[i] = project(buf[cur][i], sp);
   }
+  if (n < 3) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
+  ++chunk.counters.clipped;
   // The clipped polygon is convex: a fan from its first vertex.
   for (int i = 1; i + 1 < n; ++i) setup_piece(w[0], w[i], w[i + 1], src, sp, chunk);
 }
@@ -425,8 +444,10 @@ bool diamond_exit(const SetupTri& t, int64_t xc, int64_t yc) {
 void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                 uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
   const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode;
-  if ((c0 | c1) & kNonFinite) return;
-  if (c0 & c1) return;
+  if (((c0 | c1) & kNonFinite) || (c0 & c1)) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
   const int stride = sp.stride;
   const Clip A = to_clip(pt + size_t(r0) * stride), B = to_clip(pt + size_t(r1) * stride);
   // Liang-Barsky against the planes an endpoint is outside of: the visible part is
@@ -436,16 +457,26 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   for (int p = 0; p < kPlanes; ++p) {
     if (!(planes & (1u << p))) continue;
     const double da = plane_distance(p, A, sp), db = plane_distance(p, B, sp);
-    if (da < 0.0 && db < 0.0) return;
+    if (da < 0.0 && db < 0.0) {
+      ++chunk.counters.clipped_away;
+      return;
+    }
     if (da < 0.0) s0 = std::max(s0, da / (da - db));
     else if (db < 0.0) s1 = std::min(s1, da / (da - db));
   }
-  if (!(s0 < s1)) return;
+  if (!(s0 < s1)) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
+  if (planes) ++chunk.counters.clipped;
   auto at = [&](double s) {
     return Clip{A.x + s * (B.x - A.x), A.y + s * (B.y - A.y), A.z + s * (B.z - A.z), A.w + s * (B.w - A.w)};
   };
   const Clip P0 = s0 > 0.0 ? at(s0) : A, P1 = s1 < 1.0 ? at(s1) : B;
-  if (!(P0.w > 0.0 && P1.w > 0.0)) return;
+  if (!(P0.w > 0.0 && P1.w > 0.0)) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
   const WinVertex W0 = s0 > 0.0 ? project(P0, sp) : win[r0];
   const WinVertex W1 = s1 < 1.0 ? project(P1, sp) : win[r1];
   SetupTri t;
@@ -454,7 +485,10 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   t.ly = W0.Y;
   t.ldx = W1.X - W0.X;
   t.ldy = W1.Y - W0.Y;
-  if (t.ldx == 0 && t.ldy == 0) return;  // no segment left to exit a diamond
+  if (t.ldx == 0 && t.ldy == 0) {  // no segment left to exit a diamond
+    ++chunk.counters.empty;
+    return;
+  }
   t.xmajor = std::abs(t.ldx) >= std::abs(t.ldy);
   t.lwidth = sp.line_width;
   // Box: the endpoints' pixels, widened across the line by half the width, plus one.
@@ -464,7 +498,10 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   t.x1 = std::min<int32_t>(last_centre(std::max(W0.X, W1.X) + padx), sp.area_x1);
   t.y0 = std::max<int32_t>(first_centre(std::min(W0.Y, W1.Y) - pady), sp.area_y0);
   t.y1 = std::min<int32_t>(last_centre(std::max(W0.Y, W1.Y) + pady), sp.area_y1);
-  if (t.x0 > t.x1 || t.y0 > t.y1) return;
+  if (t.x0 > t.x1 || t.y0 > t.y1) {
+    ++chunk.counters.empty;
+    return;
+  }
 
   // Planes of t' along the visible segment (eq. 14.2), then of 1/w, of s / w (so that
   // s = a1 / q is B's perspective-correct weight, eq. 14.3) and of window depth.
@@ -513,10 +550,13 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
 
 void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t prim_id,
                  const SetupParams& sp, Chunk& chunk) {
-  if (win[r].outcode & kNonFinite) return;
   const Clip P = to_clip(pt + size_t(r) * sp.stride);
   // Points are clipped by their vertex against the view volume itself (§13.5).
-  if (!(P.w > 0.0) || std::abs(P.x) > P.w || std::abs(P.y) > P.w || std::abs(P.z) > P.w) return;
+  if ((win[r].outcode & kNonFinite) || !(P.w > 0.0) || std::abs(P.x) > P.w || std::abs(P.y) > P.w ||
+      std::abs(P.z) > P.w) {
+    ++chunk.counters.clipped_away;
+    return;
+  }
   const WinVertex W = win[r];
   // Centres c with X - s/2 <= c < X + s/2, c = 256 i + 128, all doubled to stay integer.
   const int64_t s = std::llround(sp.point_size * kSubpixels);
@@ -527,7 +567,10 @@ void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t pri
   t.x1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.X) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_x1));
   t.y0 = static_cast<int32_t>(std::max<int64_t>(ceil_div(2 * int64_t(W.Y) - s - kSubpixels, 2 * kSubpixels), sp.area_y0));
   t.y1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.Y) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_y1));
-  if (t.x0 > t.x1 || t.y0 > t.y1) return;
+  if (t.x0 > t.x1 || t.y0 > t.y1) {
+    ++chunk.counters.empty;
+    return;
+  }
   t.ox = static_cast<float>(t.x0 + 0.5);
   t.oy = static_cast<float>(t.y0 + 0.5);
   for (int k = 0; k < 3; ++k) {

@@ -78,8 +78,17 @@ struct SetupTri {
 
 // Per chunk of primitives: its setup output and its bins. Reused from frame to frame
 // (vectors keep their capacity: no allocation per frame once warm).
+// What setup dropped, per chunk (the Renderer sums them into DrawStats).
+struct SetupCounters {
+  uint64_t clipped_away = 0;  // primitives wholly outside the view volume, or with a non-finite position
+  uint64_t clipped = 0;       // primitives cut by a clip plane and kept in pieces
+  uint64_t culled = 0;        // triangles (or pieces) culled by their facing (glCullFace)
+  uint64_t empty = 0;         // no area, or no pixel centre inside the render area
+};
+
 struct Chunk {
   std::vector<SetupTri> tris;
+  SetupCounters counters;
   std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
 };
 

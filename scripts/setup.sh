@@ -22,6 +22,8 @@ packages=(
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # tests: the stages page opened in a real browser (headless; skipped without it)
+  chromium
 )
 
 missing=()

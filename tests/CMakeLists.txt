@@ -13,6 +13,7 @@ add_executable(crosshatch_tests
   rasterizer/test_adjacency.cpp
   rasterizer/test_sampler.cpp
   rasterizer/test_post.cpp
+  rasterizer/test_trace.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp
   io/test_image.cpp
@@ -21,6 +22,7 @@ add_executable(crosshatch_tests
   npr/test_verify.cpp
   npr/test_hostile.cpp
   npr/test_gl.cpp
+  npr/test_stages.cpp
   test_regressions.cpp)
 target_include_directories(crosshatch_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # Shared test data beside the project (absent in a user's clone: those tests skip).
@@ -157,3 +159,21 @@ add_test(NAME cli.render_stats_json_valid COMMAND ${CMAKE_COMMAND} -DFILE=${CMAK
 set_tests_properties(cli.render_stats_json_valid PROPERTIES DEPENDS cli.render_stats_json)
 add_test(NAME cli.render_stats_gl_refused COMMAND crosshatch render --backend gl --stats -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stats_gl.png)
 set_tests_properties(cli.render_stats_gl_refused PROPERTIES WILL_FAIL TRUE)
+
+# crosshatch stages and render --probe (issue 9): the files, the page in a browser, one
+# pixel's provenance, and bad values refused.
+add_test(NAME cli.stages COMMAND crosshatch stages --filter toon+outlines+sobel --set sobel.source=normal --size 200x150
+         -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stages)
+set_tests_properties(cli.stages PROPERTIES PASS_REGULAR_EXPRESSION "stages of toon\\+outlines\\+sobel on teapot 200x150: [0-9]+ files")
+find_program(CHROMIUM NAMES chromium chromium-browser google-chrome)
+add_test(NAME cli.stages_page COMMAND ${CMAKE_COMMAND} -DCHROMIUM=${CHROMIUM} -DDIR=${CMAKE_CURRENT_BINARY_DIR}/cli_stages
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_stages_page.cmake)
+set_tests_properties(cli.stages_page PROPERTIES DEPENDS cli.stages SKIP_REGULAR_EXPRESSION "SKIPPED: no chromium")
+add_test(NAME cli.stages_bad_output COMMAND crosshatch stages -o ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+set_tests_properties(cli.stages_bad_output PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.render_probe COMMAND crosshatch render --filter toon+outlines --size 160x120 --probe 80,60 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_probe.png)
+set_tests_properties(cli.render_probe PROPERTIES PASS_REGULAR_EXPRESSION "pass toon: pixel \\(80, 59\\).*-> written.*final colour written by: pass")
+add_test(NAME cli.render_probe_outside COMMAND crosshatch render --size 160x120 --probe 160,0 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_probe_bad.png)
+set_tests_properties(cli.render_probe_outside PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.render_probe_all COMMAND crosshatch render --all --probe 1,1 -o ${CMAKE_CURRENT_BINARY_DIR}/cli_probe_all)
+set_tests_properties(cli.render_probe_all PROPERTIES WILL_FAIL TRUE)
