@@ -39,14 +39,9 @@ struct Sobel {
   XH_INLINE void fragment(const PostVaryings<T>&, const FragmentInputs<T, PostVaryings<T>>& gl,
                           FragmentOutputs<T, 1>& out) const {
     const Sampler2D& src = source == 0 ? image : gbuffer;
-    const glm::ivec2 size = textureSize(src, 0);
     const int_t<T> x = pixel_index(gl.gl_FragCoord.x), y = pixel_index(gl.gl_FragCoord.y);
     tvec4<T> n[9];
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) {
-        n[3 * j + i] = texelFetch<T>(src, clamp(x + int_t<T>(i - 1), 0, size.x - 1),
-                                     clamp(y + int_t<T>(j - 1), 0, size.y - 1), 0);
-      }
+    texelFetch3x3(src, x, y, 0, n);
     if (source == 1) {  // normals: xyz only
       for (tvec4<T>& v : n) v.w = T(0.0f);
     } else if (source == 2) {  // distance: w only

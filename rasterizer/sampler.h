@@ -250,6 +250,37 @@ XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T
   return textureGrad(s, uv, dPdx, dPdy);
 }
 
+namespace sampler_detail {
+
+// The 4x4 block of texels at storage offset `at` of t, as 16 lanes, for the formats a
+// post pass reads (rgba8, r32f, depth32f, rgba32f), with texel_fetch's conversions; false
+// for the others.
+XH_INLINE bool fetch_block(const Texture& t, ptrdiff_t at, tvec4<vfloat>& out) {
+  switch (t.format()) {
+    case Format::rgba8:
+      out = unpack_rgba8(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()));
+      return true;
+    case Format::r32f:
+    case Format::depth32f:
+      out = tvec4<vfloat>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), vfloat(0.0f), vfloat(0.0f), vfloat(1.0f));
+      return true;
+    case Format::rgba32f: {
+      const float* p = t.texels<float>() + at * 4;
+      for (int i = 0; i < kLanes; ++i) {
+        const float* q = p + (ptrdiff_t(i >> 2) * t.pitch() + (i & 3)) * 4;
+        out.x.set(i, q[0]);
+        out.y.set(i, q[1]);
+        out.z.set(i, q[2]);
+        out.w.set(i, q[3]);
+      }
+      return true;
+    }
+    default: return false;
+  }
+}
+
+}  // namespace sampler_detail
+
 // texelFetch(sampler, ivec2(x, y), lod): one texel, no filtering, no wrapping; (0,0,0,1)
 // outside the level (GL leaves it undefined). Integer (r32ui) texels read as their value.
 template <class T>
@@ -271,17 +302,48 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
       const int x0 = lane(x, 0), y0 = lane(y, 0);
       const bool block = x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
                          is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)));
-      if (block) {
-        const ptrdiff_t at = ptrdiff_t(y0) * t.pitch() + x0;
-        if (t.format() == Format::rgba8) {
-          return unpack_rgba8(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()));
-        }
-        if (t.format() == Format::r32f || t.format() == Format::depth32f)
-          return tvec4<T>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), T(0.0f), T(0.0f), T(1.0f));
-      }
+      tvec4<T> c;
+      if (block && sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0, c)) return c;
     }
     return texel_fetch_lanes(s.texture, x, y, lod);
   }
+}
+
+// textureSize(sampler, lod); (0, 0) for an incomplete texture or a missing level.
+inline glm::ivec2 textureSize(const Sampler2D& s, int lod) {
+  if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return glm::ivec2(0);
+  return glm::ivec2(s.texture->level(lod).width(), s.texture->level(lod).height());
+}
+
+// The 3x3 neighbourhood of texel (x, y) at clamp-to-edge coordinates, bottom row first
+// (n[4] is the texel itself), as the GLSL twins write it:
+//   for (int j = 0; j < 3; ++j) for (int i = 0; i < 3; ++i)
+//     n[3 * j + i] = texelFetch(s, clamp(ivec2(x + i - 1, y + j - 1), ivec2(0), textureSize(s, lod) - 1), lod);
+// The common case of a 3x3 post pass (16 lanes that are one 4x4 block of texels whose 6x6
+// window lies inside the level: every fragment block away from the border) is checked once
+// and read as 36 rows, instead of nine fetches each checking its own lanes. The same texels,
+// the same conversions: the same bits.
+template <class T>
+XH_INLINE void texelFetch3x3(const Sampler2D& s, const int_t<T>& x, const int_t<T>& y, int lod, tvec4<T> n[9]) {
+  const glm::ivec2 size = textureSize(s, lod);
+  if constexpr (!std::is_same_v<T, float>) {
+    if (size.x > 0) {
+      const Texture& t = s.texture->level(lod);
+      const int x0 = lane(x, 0), y0 = lane(y, 0);
+      if (x0 >= 1 && y0 >= 1 && x0 + 4 < size.x && y0 + 4 < size.y &&
+          is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)))) {
+        const ptrdiff_t at = ptrdiff_t(y0 - 1) * t.pitch() + (x0 - 1);
+        bool ok = true;
+        for (int j = 0; j < 3 && ok; ++j)
+          for (int i = 0; i < 3 && ok; ++i) ok = sampler_detail::fetch_block(t, at + ptrdiff_t(j) * t.pitch() + i, n[3 * j + i]);
+        if (ok) return;
+      }
+    }
+  }
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      n[3 * j + i] = texelFetch<T>(s, clamp(x + int_t<T>(i - 1), 0, size.x - 1), clamp(y + int_t<T>(j - 1), 0, size.y - 1), lod);
+    }
 }
 
 // ivec2(gl_FragCoord.xy): the pixel a fragment is in.
@@ -290,10 +352,5 @@ template <class T> XH_INLINE int_t<T> pixel_index(T coord) {
   else return to_int(floor(coord));
 }
 
-// textureSize(sampler, lod); (0, 0) for an incomplete texture or a missing level.
-inline glm::ivec2 textureSize(const Sampler2D& s, int lod) {
-  if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return glm::ivec2(0);
-  return glm::ivec2(s.texture->level(lod).width(), s.texture->level(lod).height());
-}
 
 }  // namespace xh

@@ -4,6 +4,7 @@
 // incomplete textures, texelFetch and textureSize.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <vector>
@@ -298,6 +299,59 @@ TEST(Sampler, LanesMatchTheReference) {
         }
       }
     }
+  }
+}
+
+}  // namespace
+}  // namespace xh
+
+namespace xh {
+namespace {
+
+// texelFetch3x3 against nine clamped texelFetch calls, each lane through the float
+// reference, bit for bit: blocks inside the level (the fast path), blocks on every border,
+// scattered lanes, for each format a post pass reads.
+TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
+  const int w = 23, h = 17;
+  for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
+    Texture t(f, w, h);
+    uint32_t seed = 99;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        seed = seed * 1664525u + 1013904223u;
+        if (f == Format::rgba8) t.texels<uint32_t>()[size_t(y) * t.pitch() + x] = seed;
+        else if (f == Format::rgba32f)
+          for (int c = 0; c < 4; ++c) t.texels<float>()[(size_t(y) * t.pitch() + x) * 4 + c] = float(seed >> (c * 4) & 0xFFFF) / 997.0f;
+        else t.texels<float>()[size_t(y) * t.pitch() + x] = float(seed >> 8) / float(1 << 24);
+      }
+    const MipTexture view = MipTexture::view(t);
+    const Sampler2D s{&view, {}};
+    auto check = [&](const vint& x, const vint& y) {
+      tvec4<vfloat> n[9];
+      texelFetch3x3(s, x, y, 0, n);
+      for (int i = 0; i < 16; ++i) {
+        tvec4<float> r[9];
+        texelFetch3x3<float>(s, x[i], y[i], 0, r);
+        for (int k = 0; k < 9; ++k) {
+          const glm::vec4 e = texel_fetch(view, std::clamp(x[i] + k % 3 - 1, 0, w - 1), std::clamp(y[i] + k / 3 - 1, 0, h - 1), 0);
+          for (int c = 0; c < 4; ++c) {
+            const float got = c == 0 ? n[k].x[i] : c == 1 ? n[k].y[i] : c == 2 ? n[k].z[i] : n[k].w[i];
+            const float ref = c == 0 ? r[k].x : c == 1 ? r[k].y : c == 2 ? r[k].z : r[k].w;
+            ASSERT_EQ(std::bit_cast<uint32_t>(got), std::bit_cast<uint32_t>(e[c])) << int(f) << " lane " << i << " k " << k;
+            ASSERT_EQ(std::bit_cast<uint32_t>(ref), std::bit_cast<uint32_t>(e[c]));
+          }
+        }
+      }
+    };
+    for (int by = -4; by <= h; by += 1)
+      for (int bx = -4; bx <= w; bx += 1) {
+        vint x, y;
+        for (int i = 0; i < 16; ++i) x.set(i, bx + (i & 3)), y.set(i, by + (i >> 2));
+        check(x, y);
+      }
+    vint x, y;  // scattered
+    for (int i = 0; i < 16; ++i) x.set(i, (i * 7) % w), y.set(i, (i * 5) % h);
+    check(x, y);
   }
 }
 
