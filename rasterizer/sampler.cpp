@@ -6,6 +6,7 @@
 #include <string>
 
 #include "rasterizer/error.h"
+#include "rasterizer/renderer.h"  // cpu_has_avx512
 
 namespace xh {
 
@@ -187,11 +188,11 @@ glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod) {
   return fetch(l, x, y);
 }
 
-tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
-  // Scattered coordinates in an RGBA8 level (pixelation's block means and upscale): 16
-  // loads and the same conversion, without a call per lane. Out of line on purpose:
-  // inlined into texelFetch it bloated every fetch site and made the 4x4-block path of
-  // a 3x3 pass 1.8x slower (bench_post: 23.6 -> 41.7 ms).
+namespace {
+
+// Scattered coordinates in an RGBA8 level (pixelation's block means and upscale): 16
+// loads and the same conversion, without a call per lane.
+XH_INLINE tvec4<vfloat> fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
   if (t && !t->empty() && lod >= 0 && lod < t->levels() && t->level(lod).format() == Format::rgba8) {
     const Texture& l = t->level(lod);
     const uint32_t* p = l.texels<uint32_t>();
@@ -217,6 +218,27 @@ tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& 
     r.w.set(i, c.a);
   }
   return r;
+}
+
+// Compiled for baseline x86-64 and for AVX-512 (the same bits: every operation is exact
+// per lane), as the tile loops are: baseline code runs the 16 lanes as four SSE registers.
+XH_FLATTEN tvec4<vfloat> fetch_lanes_generic(const MipTexture* t, const vint& x, const vint& y, int lod) {
+  return fetch_lanes(t, x, y, lod);
+}
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN tvec4<vfloat> fetch_lanes_avx512(
+    const MipTexture* t, const vint& x, const vint& y, int lod) {
+  return fetch_lanes(t, x, y, lod);
+}
+
+}  // namespace
+
+tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
+  // Out of line on purpose: inlined into texelFetch it bloated every fetch site and made
+  // the 4x4-block path of a 3x3 pass 1.8x slower (bench_post: 23.6 -> 41.7 ms). Chosen
+  // per machine: the AVX-512 copy took pixelation's two passes at 1080p on 2 threads from
+  // 11.4 to 10.7 ms (crosshatch bench torus:60x50 --filter diffuse+pixelation, post).
+  static const bool wide = cpu_has_avx512();
+  return wide ? fetch_lanes_avx512(t, x, y, lod) : fetch_lanes_generic(t, x, y, lod);
 }
 
 }  // namespace xh
