@@ -321,28 +321,7 @@ std::string stats_json_entry(const std::string& scene, const std::string& chain,
   std::string out = "  {\"scene\": \"" + xh::json_escape(scene) + "\", \"filter\": \"" + chain + "\", \"width\": " + std::to_string(w) +
                     ", \"height\": " + std::to_string(h) + ", \"post_ms\": " + std::to_string(1e3 * st.seconds_post) + ", \"passes\": [";
   for (size_t i = 0; i < st.pass_stats.size(); ++i) {
-    const xh::DrawStats& d = st.pass_stats[i].draw;
-    char b[1024];
-    std::snprintf(b, sizeof(b),
-                  "%s\n    {\"pass\": \"%s\", \"vertices_shaded\": %llu, \"primitives_in\": %llu, \"geometry_invocations\": %llu, "
-                  "\"geometry_vertices\": %llu, \"geometry_vertices_ignored\": %llu, \"primitives_out\": %llu, "
-                  "\"primitives_clipped_away\": %llu, \"primitives_clipped\": %llu, \"primitives_culled\": %llu, "
-                  "\"primitives_empty\": %llu, \"primitives_setup\": %llu, \"blocks\": %llu, \"fragments\": %llu, "
-                  "\"helper_fragments\": %llu, \"early_depth_rejects\": %llu, \"fragments_discarded\": %llu, "
-                  "\"late_depth_rejects\": %llu, \"fragments_written\": %llu, "
-                  "\"vertex_ms\": %.4f, \"geometry_ms\": %.4f, \"setup_ms\": %.4f, \"raster_ms\": %.4f}",
-                  i ? "," : "", st.pass_stats[i].name.c_str(), static_cast<unsigned long long>(d.vertices_shaded),
-                  static_cast<unsigned long long>(d.primitives_in), static_cast<unsigned long long>(d.geometry_invocations),
-                  static_cast<unsigned long long>(d.geometry_vertices), static_cast<unsigned long long>(d.geometry_vertices_ignored),
-                  static_cast<unsigned long long>(d.primitives_out), static_cast<unsigned long long>(d.primitives_clipped_away),
-                  static_cast<unsigned long long>(d.primitives_clipped), static_cast<unsigned long long>(d.primitives_culled),
-                  static_cast<unsigned long long>(d.primitives_empty), static_cast<unsigned long long>(d.primitives_setup),
-                  static_cast<unsigned long long>(d.blocks), static_cast<unsigned long long>(d.fragments),
-                  static_cast<unsigned long long>(d.helper_fragments), static_cast<unsigned long long>(d.early_depth_rejects),
-                  static_cast<unsigned long long>(d.fragments_discarded), static_cast<unsigned long long>(d.late_depth_rejects),
-                  static_cast<unsigned long long>(d.fragments_written), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry,
-                  1e3 * d.seconds_setup, 1e3 * d.seconds_raster);
-    out += b;
+    out += std::string(i ? "," : "") + "\n    " + xh::pass_stats_json(st.pass_stats[i].name, st.pass_stats[i].draw);
   }
   return out + "\n  ]}";
 }
@@ -890,8 +869,8 @@ int main(int argc, char** argv) {
   render_cmd->add_flag("--all", ro.all, "render every filter into the folder -o names, plus contact_sheet.png");
   render_cmd->add_option("-o,--output", ro.output, "output image (.png, .exr, .ppm, ...), or folder with --all")
       ->capture_default_str();
-  render_cmd->add_flag("--stats", ro.stats, "print each pass's counters: vertices, primitives, geometry-stage emits, fragments, "
-                       "early depth rejects, time per stage");
+  render_cmd->add_flag("--stats", ro.stats, "print each pass's counters: vertices, primitives in, clipped, culled, set up, "
+                       "geometry-stage emits, fragments, helpers, depth rejects, discards, written, time per stage");
   render_cmd->add_option("--stats-json", ro.stats_json, "write the same counters as JSON to this file");
   render_cmd->add_option("--probe", ro.probe,
                          "X,Y: print the provenance of that pixel (0,0 top left): every fragment that reached it, pass by pass, "

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
+#include "io/text.h"
 #include "io/torus.h"
 #include "npr/gbuffer.h"
 #include "npr/material.h"
@@ -162,6 +164,26 @@ void FilterChain::set(const std::string& assignment) {
     known += (known.empty() ? "" : ", ") + std::string(p.ref.name);
   }
   throw Error("--set '" + assignment + "': " + filter + " has no parameter '" + name + "' (it has: " + known + ")");
+}
+
+std::string pass_stats_json(const std::string& name, const DrawStats& d, const std::string& extra) {
+  auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
+  char b[1024];
+  std::snprintf(b, sizeof(b),
+                "\"vertices_shaded\": %llu, \"primitives_in\": %llu, \"geometry_invocations\": %llu, "
+                "\"geometry_vertices\": %llu, \"geometry_vertices_ignored\": %llu, \"primitives_out\": %llu, "
+                "\"primitives_clipped_away\": %llu, \"primitives_clipped\": %llu, \"primitives_culled\": %llu, "
+                "\"primitives_empty\": %llu, \"primitives_setup\": %llu, \"blocks\": %llu, \"fragments\": %llu, "
+                "\"helper_fragments\": %llu, \"early_depth_rejects\": %llu, \"fragments_discarded\": %llu, "
+                "\"late_depth_rejects\": %llu, \"fragments_written\": %llu, "
+                "\"vertex_ms\": %.4f, \"geometry_ms\": %.4f, \"setup_ms\": %.4f, \"raster_ms\": %.4f",
+                u(d.vertices_shaded), u(d.primitives_in), u(d.geometry_invocations), u(d.geometry_vertices),
+                u(d.geometry_vertices_ignored), u(d.primitives_out), u(d.primitives_clipped_away), u(d.primitives_clipped),
+                u(d.primitives_culled), u(d.primitives_empty), u(d.primitives_setup), u(d.blocks), u(d.fragments),
+                u(d.helper_fragments), u(d.early_depth_rejects), u(d.fragments_discarded), u(d.late_depth_rejects),
+                u(d.fragments_written), 1e3 * d.seconds_vertex, 1e3 * d.seconds_geometry, 1e3 * d.seconds_setup,
+                1e3 * d.seconds_raster);
+  return "{\"pass\": \"" + json_escape(name) + "\", " + b + extra + "}";
 }
 
 uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles) {
@@ -434,7 +456,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
       if (trace) {
         std::vector<FrameTrace::Image> in{{"image", current}};
         if (needs_gbuffer) in.push_back({"gbuffer", gbuf});
-        if (trace) end_trace({{"colour", out}}, std::move(in));
+        end_trace({{"colour", out}}, std::move(in));
       }
       fc.recycle(std::move(current));
       current = std::move(out);

@@ -100,6 +100,11 @@ struct FrameStats {
   std::vector<Pass> pass_stats;
 };
 
+// One pass's counters and stage times as a JSON object, {"pass": NAME, "vertices_shaded":
+// ..., "raster_ms": ...}, as render --stats-json and crosshatch stages write them; `extra`
+// (", \"key\": value" pairs) goes in before the closing brace.
+std::string pass_stats_json(const std::string& name, const DrawStats& d, const std::string& extra = "");
+
 // A frame traced pass by pass (crosshatch stages, render --probe): every pass's draw
 // trace (rasterizer/trace.h) and what it left in its targets. Tracing does not change
 // the image.

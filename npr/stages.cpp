@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <map>
 
 #include "io/image.h"
 #include "io/text.h"
@@ -143,6 +142,8 @@ Texture gbuffer_distance(const Texture& g) {
     }
   return t;
 }
+
+const char* kind_name(PrimKind k) { return k == PrimKind::triangle ? "triangle" : k == PrimKind::line ? "line" : "point"; }
 
 std::string html_escape(const std::string& s) {
   std::string out;
@@ -591,15 +592,9 @@ StagesReport write_stages(Renderer& r, const FrameScene& scene, FilterChain& cha
   std::string json = "{\"scene\": \"" + json_escape(o.scene_name) + "\", \"filter\": \"" + chain.name() + "\", \"width\": " + std::to_string(w) +
                      ", \"height\": " + std::to_string(h) + ", \"passes\": [";
   for (size_t i = 0; i < ft.passes.size(); ++i) {
-    const DrawStats& d = ft.passes[i].draw;
-    json += std::string(i ? "," : "") + "\n  {\"pass\": \"" + ft.passes[i].name + "\", \"draws\": " + std::to_string(ft.passes[i].draws) +
-            ", \"vertices_shaded\": " + num(d.vertices_shaded) + ", \"primitives_in\": " + num(d.primitives_in) +
-            ", \"primitives_clipped_away\": " + num(d.primitives_clipped_away) + ", \"primitives_clipped\": " + num(d.primitives_clipped) +
-            ", \"primitives_culled\": " + num(d.primitives_culled) + ", \"geometry_vertices\": " + num(d.geometry_vertices) +
-            ", \"primitives_setup\": " + num(d.primitives_setup) + ", \"fragments\": " + num(d.fragments) +
-            ", \"helper_fragments\": " + num(d.helper_fragments) + ", \"early_depth_rejects\": " + num(d.early_depth_rejects) +
-            ", \"late_depth_rejects\": " + num(d.late_depth_rejects) + ", \"fragments_written\": " + num(d.fragments_written) +
-            ", \"overdraw_sum\": " + num(sum_of(ft.passes[i].trace.shaded)) + "}";
+    const FrameTrace::Pass& p = ft.passes[i];
+    json += std::string(i ? "," : "") + "\n  " +
+            pass_stats_json(p.name, p.draw, ", \"draws\": " + std::to_string(p.draws) + ", \"overdraw_sum\": " + num(sum_of(p.trace.shaded)));
   }
   json += "\n]}\n";
   write_text_file((root / "stats.json").string(), json, "stages");
@@ -629,7 +624,7 @@ std::string describe_probe(const FrameTrace& ft, const Texture& image, int x, in
     for (size_t i = 0; i < t.probe.size(); ++i) {
       const FragmentRecord& f = t.probe[i];
       std::snprintf(b, sizeof(b), "  %zu. draw %d, %s %u (%s)%s, gl_FragCoord (%.9g, %.9g, %.9g", i + 1, f.draw,
-                    f.kind == PrimKind::triangle ? "triangle" : f.kind == PrimKind::line ? "line" : "point", f.primitive,
+                    kind_name(f.kind), f.primitive,
                     f.front ? "front facing" : "back facing", f.helpers_in_quad ? ", quad with helper lanes" : "", double(f.frag_coord[0]),
                     double(f.frag_coord[1]), double(f.frag_coord[2]));
       out += b;
@@ -666,7 +661,7 @@ std::string describe_probe(const FrameTrace& ft, const Texture& image, int x, in
       std::snprintf(b, sizeof(b), "     -> %s\n", fate_name(f.fate));
       out += b;
       if (f.fate == FragmentRecord::Fate::written) {
-        std::snprintf(b, sizeof(b), "pass %s, draw %d, %s %u", p.name.c_str(), f.draw, f.kind == PrimKind::triangle ? "triangle" : f.kind == PrimKind::line ? "line" : "point",
+        std::snprintf(b, sizeof(b), "pass %s, draw %d, %s %u", p.name.c_str(), f.draw, kind_name(f.kind),
                       f.primitive);
         last_writer = b;
       }

@@ -106,6 +106,12 @@ constexpr int geometry_in_vertices(GeometryIn g) {
   return 0;
 }
 
+// Vertices per primitive of an output primitive type, once assembled: a line strip's
+// segments are lines, a triangle strip's triangles.
+constexpr int geometry_out_vertices(GeometryOut g) {
+  return g == GeometryOut::points ? 1 : g == GeometryOut::line_strip ? 2 : 3;
+}
+
 // GL_MAX_GEOMETRY_OUTPUT_VERTICES (GL 4.5 requires at least 256).
 inline constexpr int kMaxGeometryOutputVertices = 1024;
 

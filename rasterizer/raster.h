@@ -299,19 +299,19 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   const bool traced = Traced && job.trace;
   BlockTrace bt;
   vfloat trace_depth(0.0f), trace_tested(0.0f);
+  uint32_t helpers = 0;  // of the shaded lanes, inside the render area
   if (traced) {
     bt.tri = &t;
     bt.bx = bx;
     bt.by = by;
     bt.rasterized = cov;
     bt.depth_tested = job.depth_test;
-    bt.early = early;
     if (job.depth_test) trace_depth = load_block(depth, dpitch);
     trace_tested = z;
   }
   auto trace = [&](uint32_t shaded, uint32_t kept, uint32_t written, const float* vary, const float* colors) {
     bt.shaded = shaded;
-    bt.helpers = helper_lanes(shaded) & area_lanes(*job.sp, bx, by);
+    bt.helpers = helpers;
     bt.kept = kept;
     bt.written = written;
     bt.z = reinterpret_cast<const float*>(&z);
@@ -340,7 +340,8 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   }
   counters.blocks += 1;
   counters.fragments += __builtin_popcount(cov);
-  counters.helpers += __builtin_popcount(helper_lanes(cov) & area_lanes(*job.sp, bx, by));
+  helpers = helper_lanes(cov) & area_lanes(*job.sp, bx, by);
+  counters.helpers += __builtin_popcount(helpers);
   const uint32_t shaded = cov;
 
   // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9) from the homogeneous planes

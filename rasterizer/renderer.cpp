@@ -8,15 +8,6 @@
 
 namespace xh {
 
-bool cpu_has_avx512() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-  }();
-  return has;
-}
-
 Renderer::Renderer(int threads) : pool_(threads) {
   isa_ = cpu_has_avx512() ? Isa::avx512 : Isa::generic;
 }

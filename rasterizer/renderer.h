@@ -33,8 +33,6 @@ enum class ShadingPath : uint8_t { simd, scalar };
 // Instruction set of the fast path's compiled code (the results are the same on all).
 enum class Isa : uint8_t { automatic, generic, avx512 };
 
-bool cpu_has_avx512();
-
 // Counters of the last draw (also summed into Renderer::totals()).
 struct DrawStats {
   uint64_t vertices_shaded = 0;
@@ -316,10 +314,7 @@ void Renderer::geometry_stage(const P& program, size_t prims, int stride) {
       program.geometry(in, out);
     }
   });
-  const int per_prim = P::geometry_out == GeometryOut::points      ? 1
-                       : P::geometry_out == GeometryOut::line_strip ? 2
-                                                                    : 3;
-  gather_geometry(chunks, 4 + KG, per_prim);
+  gather_geometry(chunks, 4 + KG, geometry_out_vertices(P::geometry_out));
 }
 
 template <class P>
@@ -374,7 +369,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     const size_t n = prims_.size() / geometry_in_vertices(P::geometry_in);
     last_.primitives_in = n;
     geometry_stage(program, n, stride);
-    if (trace_) trace_geometry(4 + KF, P::geometry_out == GeometryOut::points ? 1 : P::geometry_out == GeometryOut::line_strip ? 2 : 3);
+    if (trace_) trace_geometry(4 + KF, geometry_out_vertices(P::geometry_out));
     list.cls = P::geometry_out == GeometryOut::points       ? PrimitiveClass::points
                : P::geometry_out == GeometryOut::line_strip ? PrimitiveClass::lines
                                                             : PrimitiveClass::triangles;

@@ -6,7 +6,6 @@
 #include <string>
 
 #include "rasterizer/error.h"
-#include "rasterizer/renderer.h"  // cpu_has_avx512
 
 namespace xh {
 

@@ -252,31 +252,35 @@ XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T
 
 namespace sampler_detail {
 
-// The 4x4 block of texels at storage offset `at` of t, as 16 lanes, for the formats a
-// post pass reads (rgba8, r32f, depth32f, rgba32f), with texel_fetch's conversions; false
-// for the others.
-XH_INLINE bool fetch_block(const Texture& t, ptrdiff_t at, tvec4<vfloat>& out) {
-  switch (t.format()) {
-    case Format::rgba8:
-      out = unpack_rgba8(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()));
-      return true;
-    case Format::r32f:
-    case Format::depth32f:
-      out = tvec4<vfloat>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), vfloat(0.0f), vfloat(0.0f), vfloat(1.0f));
-      return true;
-    case Format::rgba32f: {
-      const float* p = t.texels<float>() + at * 4;
-      for (int i = 0; i < kLanes; ++i) {
-        const float* q = p + (ptrdiff_t(i >> 2) * t.pitch() + (i & 3)) * 4;
-        out.x.set(i, q[0]);
-        out.y.set(i, q[1]);
-        out.z.set(i, q[2]);
-        out.w.set(i, q[3]);
-      }
-      return true;
-    }
-    default: return false;
+// Whether the 16 lanes (x, y) are the 4x4 block of texels with lower-left corner (x0, y0).
+XH_INLINE bool is_block(const vint& x, const vint& y, int x0, int y0) {
+  return is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)));
+}
+
+// The formats a post pass reads as whole 4x4 blocks (fetch_block).
+inline bool block_readable(Format f) {
+  return f == Format::rgba8 || f == Format::r32f || f == Format::depth32f || f == Format::rgba32f;
+}
+
+// The 4x4 block of texels at storage offset `at` of t (a block_readable format), as 16
+// lanes, with texel_fetch's conversions.
+XH_INLINE tvec4<vfloat> fetch_block(const Texture& t, ptrdiff_t at) {
+  if (t.format() == Format::rgba8) {
+    return unpack_rgba8(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()));
   }
+  if (t.format() == Format::rgba32f) {
+    tvec4<vfloat> out;
+    const float* p = t.texels<float>() + at * 4;
+    for (int i = 0; i < kLanes; ++i) {
+      const float* q = p + (ptrdiff_t(i >> 2) * t.pitch() + (i & 3)) * 4;
+      out.x.set(i, q[0]);
+      out.y.set(i, q[1]);
+      out.z.set(i, q[2]);
+      out.w.set(i, q[3]);
+    }
+    return out;
+  }
+  return tvec4<vfloat>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), vfloat(0.0f), vfloat(0.0f), vfloat(1.0f));
 }
 
 }  // namespace sampler_detail
@@ -300,10 +304,10 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
     if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
       const Texture& t = s.texture->level(lod);
       const int x0 = lane(x, 0), y0 = lane(y, 0);
-      const bool block = x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
-                         is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)));
-      tvec4<T> c;
-      if (block && sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0, c)) return c;
+      if (sampler_detail::block_readable(t.format()) && x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
+          sampler_detail::is_block(x, y, x0, y0)) {
+        return sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0);
+      }
     }
     return texel_fetch_lanes(s.texture, x, y, lod);
   }
@@ -330,13 +334,12 @@ XH_INLINE void texelFetch3x3(const Sampler2D& s, const int_t<T>& x, const int_t<
     if (size.x > 0) {
       const Texture& t = s.texture->level(lod);
       const int x0 = lane(x, 0), y0 = lane(y, 0);
-      if (x0 >= 1 && y0 >= 1 && x0 + 4 < size.x && y0 + 4 < size.y &&
-          is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)))) {
+      if (sampler_detail::block_readable(t.format()) && x0 >= 1 && y0 >= 1 && x0 + 4 < size.x && y0 + 4 < size.y &&
+          sampler_detail::is_block(x, y, x0, y0)) {
         const ptrdiff_t at = ptrdiff_t(y0 - 1) * t.pitch() + (x0 - 1);
-        bool ok = true;
-        for (int j = 0; j < 3 && ok; ++j)
-          for (int i = 0; i < 3 && ok; ++i) ok = sampler_detail::fetch_block(t, at + ptrdiff_t(j) * t.pitch() + i, n[3 * j + i]);
-        if (ok) return;
+        for (int j = 0; j < 3; ++j)
+          for (int i = 0; i < 3; ++i) n[3 * j + i] = sampler_detail::fetch_block(t, at + ptrdiff_t(j) * t.pitch() + i);
+        return;
       }
     }
   }
@@ -351,6 +354,5 @@ template <class T> XH_INLINE int_t<T> pixel_index(T coord) {
   if constexpr (std::is_same_v<T, float>) return static_cast<int>(std::floor(coord));
   else return to_int(floor(coord));
 }
-
 
 }  // namespace xh

@@ -292,8 +292,8 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
   const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode, c2 = win[r2].outcode;
-  // Non-finite positions have no defined window position: the primitive is dropped.
-  // (non-finite) or entirely outside one plane
+  // Non-finite positions have no defined window position: the primitive is dropped, as
+  // one entirely outside one plane is.
   if (((c0 | c1 | c2) & kNonFinite) || (c0 & c1 & c2)) {
     ++chunk.counters.clipped_away;
     return;

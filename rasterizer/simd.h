@@ -38,6 +38,17 @@ typedef int32_t v16i __attribute__((vector_size(64)));
 #define XH_FLATTEN __attribute__((flatten))
 #endif
 
+// Whether this processor runs the AVX-512 copies of the lane code (the tile loops, the
+// vertex stage, texel_fetch_lanes): AVX-512 F, BW, DQ and VL, detected once.
+inline bool cpu_has_avx512() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+  }();
+  return has;
+}
+
 struct vmask;
 struct vint;
 

@@ -88,7 +88,7 @@ struct BlockTrace {
   uint32_t helpers = 0;     // uncovered lanes of quads with a shaded lane
   uint32_t kept = 0;        // after discard
   uint32_t written = 0;     // after the late depth test: merged
-  bool depth_tested = false, early = false;
+  bool depth_tested = false;
   const float* z = nullptr;             // 16: gl_FragCoord.z
   const float* depth_before = nullptr;  // 16, or null without a depth test
   const float* depth = nullptr;         // 16: the depth tested (gl_FragDepth after a late test)
