@@ -25,6 +25,7 @@
 //   scalar paths give identical results.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -283,6 +284,34 @@ XH_INLINE tvec4<vfloat> fetch_block(const Texture& t, ptrdiff_t at) {
   return tvec4<vfloat>(load_rows<vfloat>(t.texels<float>() + at, t.pitch()), vfloat(0.0f), vfloat(0.0f), vfloat(1.0f));
 }
 
+// Lane i of v for each lane's index idx[i] in 0..15 (one vpermd / vpermps with AVX-512).
+XH_INLINE vint permute(const vint& v, const vint& idx) { return vint(__builtin_shuffle(v.v, idx.v)); }
+XH_INLINE vfloat permute(const vfloat& v, const vint& idx) { return vfloat(__builtin_shuffle(v.v, idx.v)); }
+
+// Whether the 16 lanes (x, y) all lie in one 4x4 window of texels inside the level,
+// anchored at lane 0's texel (moved in from the right and top edges); then the window's
+// storage offset and each lane's place in it. Pixelation's upscale is the case: a 4x4
+// fragment block reads at most 2x2 block means.
+XH_INLINE bool in_window(const Texture& t, const vint& x, const vint& y, ptrdiff_t& at, vint& idx) {
+  const int x0 = std::min(lane(x, 0), t.width() - 4), y0 = std::min(lane(y, 0), t.height() - 4);
+  if (x0 < 0 || y0 < 0) return false;
+  const vint dx = x - vint(x0), dy = y - vint(y0);
+  if (!is_zero((dx | dy) & vint(~3))) return false;
+  at = ptrdiff_t(y0) * t.pitch() + x0;
+  idx = (dy << 2) | dx;
+  return true;
+}
+
+// fetch_block's texels at the lanes' places idx: rgba8 shuffled while packed (one shuffle,
+// then the same conversion), the other formats per channel.
+XH_INLINE tvec4<vfloat> fetch_window(const Texture& t, ptrdiff_t at, const vint& idx) {
+  if (t.format() == Format::rgba8) {
+    return unpack_rgba8(permute(load_rows<vint>(reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + at, t.pitch()), idx));
+  }
+  const tvec4<vfloat> b = fetch_block(t, at);
+  return tvec4<vfloat>(permute(b.x, idx), permute(b.y, idx), permute(b.z, idx), permute(b.w, idx));
+}
+
 }  // namespace sampler_detail
 
 // texelFetch(sampler, ivec2(x, y), lod): one texel, no filtering, no wrapping; (0,0,0,1)
@@ -295,18 +324,23 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
   if constexpr (std::is_same_v<T, float>) {
     return per_lane<T>(one);
   } else {
-    // 16 lanes. The common case of a post pass is inline: the lanes are one 4x4 block of
+    // 16 lanes. The common cases of a post pass are inline: the lanes are one 4x4 block of
     // texels inside the level (a fragment block reading at a constant offset), so four
-    // row loads replace the gather. Everything else (edges, scattered coordinates, other
-    // formats) goes out of line to texel_fetch_lanes. Both compute each lane with the same
-    // float operations as texel_fetch (c / 255 per unorm channel), so every path agrees
-    // bit for bit.
+    // row loads replace the gather; or they all lie in one 4x4 window (an upscale), so the
+    // window's rows and one lane shuffle do. Everything else (edges, scattered coordinates,
+    // other formats) goes out of line to texel_fetch_lanes. All compute each lane with the
+    // same float operations as texel_fetch (c / 255 per unorm channel), so every path
+    // agrees bit for bit.
     if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
       const Texture& t = s.texture->level(lod);
-      const int x0 = lane(x, 0), y0 = lane(y, 0);
-      if (sampler_detail::block_readable(t.format()) && x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
-          sampler_detail::is_block(x, y, x0, y0)) {
-        return sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0);
+      if (sampler_detail::block_readable(t.format())) {
+        const int x0 = lane(x, 0), y0 = lane(y, 0);
+        if (x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() && sampler_detail::is_block(x, y, x0, y0)) {
+          return sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0);
+        }
+        ptrdiff_t at;
+        vint idx;
+        if (sampler_detail::in_window(t, x, y, at, idx)) return sampler_detail::fetch_window(t, at, idx);
       }
     }
     return texel_fetch_lanes(s.texture, x, y, lod);

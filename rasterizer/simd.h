@@ -192,23 +192,36 @@ XH_INLINE float to_float(int32_t a) { return static_cast<float>(a); }
 XH_INLINE vfloat unorm8_to_float(vint c) { return to_float(c) / 255.0f; }
 XH_INLINE float unorm8_to_float(int32_t c) { return float(c) / 255.0f; }
 
-// Exact functions, lane by lane. The loops vectorize to one instruction where the ISA
-// has it (vsqrtps, vrndscaleps) and stay exact where it does not.
+// Exact functions, lane by lane. sqrt's loop vectorizes to one instruction (vsqrtps).
 XH_INLINE vfloat sqrt(vfloat a) {
   vfloat r;
   for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_sqrtf(a.v[i]);
   return r;
 }
+// floor's does not (GCC 12 left 16 scalar vrndscaless per call: 12% of pixelation's
+// upscale), so it is written out, exact for every float: below 2^23 in magnitude the
+// truncated integer, one lower where truncation rounded a negative up; from 2^23 on (and
+// inf, NaN) every float is its own floor. The result keeps the argument's sign, so
+// floor(-0.0) = -0.0 and floor(-0.25) = -1 as __builtin_floorf gives them.
 XH_INLINE vfloat floor(vfloat a) {
-  vfloat r;
-  for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_floorf(a.v[i]);
-  return r;
+  using simd_detail::v16f;
+  using simd_detail::v16i;
+  const v16f t = __builtin_convertvector(__builtin_convertvector(a.v, v16i), v16f);
+  const v16f f = a.v < t ? t - 1.0f : t;
+  v16i mag, sign;
+  std::memcpy(&mag, &a.v, sizeof(mag));
+  sign = mag & INT32_MIN;
+  mag &= INT32_MAX;
+  const v16f r = mag < 0x4B000000 ? f : a.v;  // |a| < 2^23 (NaN's bits compare above)
+  v16i rb;
+  std::memcpy(&rb, &r, sizeof(rb));
+  rb |= sign;
+  vfloat out;
+  std::memcpy(&out.v, &rb, sizeof(rb));
+  return out;
 }
-XH_INLINE vfloat ceil(vfloat a) {
-  vfloat r;
-  for (int i = 0; i < kLanes; ++i) r.v[i] = __builtin_ceilf(a.v[i]);
-  return r;
-}
+// ceil(a) = -floor(-a), exactly (signs of zero included).
+XH_INLINE vfloat ceil(vfloat a) { return vfloat(-floor(vfloat(-a.v)).v); }
 XH_INLINE vfloat abs(vfloat a) {
   return int_bits_to_float(float_bits_to_int(a) & vint(0x7fffffff));
 }

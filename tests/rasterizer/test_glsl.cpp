@@ -41,6 +41,27 @@ void expect_same_bits(const char* name, F f, float lo, float hi) {
   }
 }
 
+// floor and ceil are written out with integer conversions on the lanes (simd.h): the
+// bits of __builtin_floorf / __builtin_ceilf for floats of every exponent and sign, zeros,
+// denormals, infinities and quiet NaNs (signalling NaNs are quieted by the built-ins and
+// no stage makes one).
+TEST(Glsl, FloorAndCeilMatchTheBuiltinsOnEveryExponent) {
+  std::mt19937 rng(5);
+  for (int b = 0; b < 1 << 16; ++b) {
+    vfloat v;
+    for (int i = 0; i < 16; ++i) {
+      uint32_t u = rng();
+      if ((u & 0x7F800000u) == 0x7F800000u && (u & 0x007FFFFFu) != 0) u |= 0x00400000u;  // quiet
+      v.set(i, std::bit_cast<float>(u));
+    }
+    const vfloat f = floor(v), c = ceil(v);
+    for (int i = 0; i < 16; ++i) {
+      ASSERT_EQ(std::bit_cast<uint32_t>(f[i]), std::bit_cast<uint32_t>(__builtin_floorf(v[i]))) << v[i];
+      ASSERT_EQ(std::bit_cast<uint32_t>(c[i]), std::bit_cast<uint32_t>(__builtin_ceilf(v[i]))) << v[i];
+    }
+  }
+}
+
 TEST(Glsl, EveryFunctionGivesTheSameBitsOnBothPaths) {
   auto both = [](auto f) { return f; };
   expect_same_bits("add", both([](auto x, auto y) { return x + y; }), -1e3f, 1e3f);
@@ -48,6 +69,11 @@ TEST(Glsl, EveryFunctionGivesTheSameBitsOnBothPaths) {
   expect_same_bits("sqrt", both([](auto x, auto) { return sqrt(x); }), 0.0f, 1e4f);
   expect_same_bits("floor", both([](auto x, auto) { return floor(x); }), -1e3f, 1e3f);
   expect_same_bits("ceil", both([](auto x, auto) { return ceil(x); }), -1e3f, 1e3f);
+  // Around and beyond 2^23, where every float is an integer (floor's lanes switch there).
+  expect_same_bits("floor", both([](auto x, auto) { return floor(x); }), -2e7f, 2e7f);
+  expect_same_bits("ceil", both([](auto x, auto) { return ceil(x); }), -2e7f, 2e7f);
+  expect_same_bits("floor", both([](auto x, auto) { return floor(x); }), -1.0f, 1.0f);
+  expect_same_bits("ceil", both([](auto x, auto) { return ceil(x); }), -1.0f, 1.0f);
   expect_same_bits("fract", both([](auto x, auto) { return fract(x); }), -1e3f, 1e3f);
   expect_same_bits("abs", both([](auto x, auto) { return abs(x); }), -1e3f, 1e3f);
   expect_same_bits("min", both([](auto x, auto y) { return min(x, y); }), -1e3f, 1e3f);

@@ -357,3 +357,50 @@ TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
 
 }  // namespace
 }  // namespace xh
+
+namespace xh {
+namespace {
+
+// texelFetch where the 16 lanes are not one block but lie in a 4x4 window (pixelation's
+// upscale: the window path), and where they do not (lane 0 not the window's corner, lanes
+// outside the level): every lane the reference's bits, for each format a post pass reads.
+TEST(Sampler, WindowFetchMatchesTheReference) {
+  const int w = 13, h = 9;
+  for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
+    Texture t(f, w, h);
+    uint32_t seed = 7;
+    auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const uint32_t r = next();
+        if (f == Format::rgba8) t.texels<uint32_t>()[size_t(y) * t.pitch() + x] = r;
+        else if (f == Format::rgba32f)
+          for (int c = 0; c < 4; ++c) t.texels<float>()[(size_t(y) * t.pitch() + x) * 4 + c] = float(r >> (c * 4) & 0xFFFF) / 997.0f;
+        else t.texels<float>()[size_t(y) * t.pitch() + x] = float(r >> 8) / float(1 << 24);
+      }
+    const MipTexture view = MipTexture::view(t);
+    const Sampler2D s{&view, {}};
+    for (int round = 0; round < 400; ++round) {
+      const int x0 = int(next() >> 8) % (w + 4) - 2, y0 = int(next() >> 8) % (h + 4) - 2;
+      vint x, y;
+      for (int i = 0; i < 16; ++i) {
+        // Lane 0 at the corner in most rounds (the window path), anywhere in the rest.
+        const bool corner = i == 0 && round % 4 != 0;
+        x.set(i, x0 + (corner ? 0 : int(next() >> 8) % 4));
+        y.set(i, y0 + (corner ? 0 : int(next() >> 8) % 4));
+      }
+      const tvec4<vfloat> got = texelFetch<vfloat>(s, x, y, 0);
+      for (int i = 0; i < 16; ++i) {
+        const glm::vec4 e = texel_fetch(view, x[i], y[i], 0);
+        const float g[4] = {got.x[i], got.y[i], got.z[i], got.w[i]};
+        for (int c = 0; c < 4; ++c) {
+          ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
+              << int(f) << " round " << round << " lane " << i << " at " << x[i] << "," << y[i];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace xh
