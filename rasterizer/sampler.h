@@ -162,11 +162,9 @@ XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vf
   u = select(fu, u, vfloat(0.0f));
   v = select(fv, v, vfloat(0.0f));
   const int w0 = m.level(0).width(), h0 = m.level(0).height();
-  vint w, h;
-  for (int i = 0; i < kLanes; ++i) {
-    w.set(i, std::max(1, w0 >> d[i]));
-    h.set(i, std::max(1, h0 >> d[i]));
-  }
+  // max(1, size >> d) per lane (§8.14.3), with the shifts on the lanes.
+  const vint ws(vint(w0).v >> d.v), hs(vint(h0).v >> d.v);
+  const vint w = select(ws < vint(1), vint(1), ws), h = select(hs < vint(1), vint(1), hs);
   const vfloat xs = u * to_float(w) - vfloat(0.5f), ys = v * to_float(h) - vfloat(0.5f);
   const vint i0 = ifloor(xs), j0 = ifloor(ys);
   const vfloat a = xs - floor(xs), b = ys - floor(ys);

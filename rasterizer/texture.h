@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,20 @@ inline bool is_integer(Format f) { return f == Format::r32ui; }
 // The largest texture side this implementation accepts (GL_MAX_TEXTURE_SIZE and
 // GL_MAX_VIEWPORT_DIMS). It also bounds window coordinates for the fixed-point rasterizer.
 inline constexpr int kMaxTextureSize = 16384;
+
+// Storage aligned to cache lines. Two workers write horizontally adjacent tiles at the
+// same time; with malloc's 16-byte alignment every 64-pixel tile row began and ended
+// inside a cache line shared with the neighbouring tile, and the lines ping-ponged between
+// the cores: 2 threads spent 1.55x the CPU time of 1 on the same raster work (perf).
+template <class T> struct CacheAligned {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheAligned() = default;
+  template <class U> CacheAligned(const CacheAligned<U>&) {}  // NOLINT: allocator rebind
+  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, size_t) { ::operator delete(p, kAlign); }
+  template <class U> bool operator==(const CacheAligned<U>&) const { return true; }
+};
 
 class Texture {
  public:
@@ -90,7 +105,7 @@ class Texture {
  private:
   Format format_ = Format::rgba8;
   int width_ = 0, height_ = 0, pitch_ = 0, rows_ = 0;
-  std::vector<std::byte> data_;
+  std::vector<std::byte, CacheAligned<std::byte>> data_;
 };
 
 // GL's float -> normalized unsigned 8-bit conversion (GL 4.5 §2.3.5.2): clamp to [0, 1],
