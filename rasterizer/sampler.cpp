@@ -1,6 +1,8 @@
 // Texture sampling and mipmap generation (see sampler.h).
 #include "rasterizer/sampler.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -224,8 +226,28 @@ XH_INLINE tvec4<vfloat> fetch_lanes(const MipTexture* t, const vint& x, const vi
 XH_FLATTEN tvec4<vfloat> fetch_lanes_generic(const MipTexture* t, const vint& x, const vint& y, int lod) {
   return fetch_lanes(t, x, y, lod);
 }
+// The AVX-512 copy gathers the RGBA8 texels with one masked vpgatherdd instead of 16
+// loads and lane inserts (pixelation's block means: 81 such fetches per fragment block).
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN tvec4<vfloat> fetch_lanes_avx512(
     const MipTexture* t, const vint& x, const vint& y, int lod) {
+  if (t && !t->empty() && lod >= 0 && lod < t->levels() && t->level(lod).format() == Format::rgba8) {
+    const Texture& l = t->level(lod);
+    __m512i xi, yi;
+    std::memcpy(&xi, &x.v, sizeof(xi));
+    std::memcpy(&yi, &y.v, sizeof(yi));
+    const __mmask16 in = _mm512_cmpge_epi32_mask(xi, _mm512_setzero_si512()) &
+                         _mm512_cmpge_epi32_mask(yi, _mm512_setzero_si512()) &
+                         _mm512_cmplt_epi32_mask(xi, _mm512_set1_epi32(l.width())) &
+                         _mm512_cmplt_epi32_mask(yi, _mm512_set1_epi32(l.height()));
+    // y * pitch + x < 2^28 texels (kMaxTextureSize squared): no overflow in 32 bits.
+    const __m512i at = _mm512_add_epi32(_mm512_mullo_epi32(yi, _mm512_set1_epi32(l.pitch())), xi);
+    const __m512i g = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), in, at, l.texels<uint32_t>(), 4);
+    vint v;
+    std::memcpy(&v.v, &g, sizeof(g));
+    tvec4<vfloat> c = unpack_rgba8(v);
+    c.w = select(vmask::from_bits(in), c.w, vfloat(1.0f));  // (0, 0, 0, 1) outside
+    return c;
+  }
   return fetch_lanes(t, x, y, lod);
 }
 
