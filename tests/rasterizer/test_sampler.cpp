@@ -308,22 +308,30 @@ TEST(Sampler, LanesMatchTheReference) {
 namespace xh {
 namespace {
 
+// A w x h texture of format f with pseudo-random texels (an LCG from seed, advanced once
+// per texel): the post-pass formats' inputs for the fetch tests below.
+Texture random_texels(Format f, int w, int h, uint32_t& seed) {
+  Texture t(f, w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      seed = seed * 1664525u + 1013904223u;
+      const size_t at = size_t(y) * t.pitch() + x;
+      if (f == Format::rgba8) t.texels<uint32_t>()[at] = seed;
+      else if (f == Format::rgba32f)
+        for (int c = 0; c < 4; ++c) t.texels<float>()[at * 4 + c] = float(seed >> (c * 4) & 0xFFFF) / 997.0f;
+      else t.texels<float>()[at] = float(seed >> 8) / float(1 << 24);
+    }
+  return t;
+}
+
 // texelFetch3x3 against nine clamped texelFetch calls, each lane through the float
 // reference, bit for bit: blocks inside the level (the fast path), blocks on every border,
 // scattered lanes, for each format a post pass reads.
 TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
   const int w = 23, h = 17;
   for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
-    Texture t(f, w, h);
     uint32_t seed = 99;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        seed = seed * 1664525u + 1013904223u;
-        if (f == Format::rgba8) t.texels<uint32_t>()[size_t(y) * t.pitch() + x] = seed;
-        else if (f == Format::rgba32f)
-          for (int c = 0; c < 4; ++c) t.texels<float>()[(size_t(y) * t.pitch() + x) * 4 + c] = float(seed >> (c * 4) & 0xFFFF) / 997.0f;
-        else t.texels<float>()[size_t(y) * t.pitch() + x] = float(seed >> 8) / float(1 << 24);
-      }
+    const Texture t = random_texels(f, w, h, seed);
     const MipTexture view = MipTexture::view(t);
     const Sampler2D s{&view, {}};
     auto check = [&](const vint& x, const vint& y) {
@@ -355,29 +363,15 @@ TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
   }
 }
 
-}  // namespace
-}  // namespace xh
-
-namespace xh {
-namespace {
-
 // texelFetch where the 16 lanes are not one block but lie in a 4x4 window (pixelation's
 // upscale: the window path), and where they do not (lane 0 not the window's corner, lanes
 // outside the level): every lane the reference's bits, for each format a post pass reads.
 TEST(Sampler, WindowFetchMatchesTheReference) {
   const int w = 13, h = 9;
   for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
-    Texture t(f, w, h);
     uint32_t seed = 7;
+    const Texture t = random_texels(f, w, h, seed);
     auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const uint32_t r = next();
-        if (f == Format::rgba8) t.texels<uint32_t>()[size_t(y) * t.pitch() + x] = r;
-        else if (f == Format::rgba32f)
-          for (int c = 0; c < 4; ++c) t.texels<float>()[(size_t(y) * t.pitch() + x) * 4 + c] = float(r >> (c * 4) & 0xFFFF) / 997.0f;
-        else t.texels<float>()[size_t(y) * t.pitch() + x] = float(r >> 8) / float(1 << 24);
-      }
     const MipTexture view = MipTexture::view(t);
     const Sampler2D s{&view, {}};
     for (int round = 0; round < 400; ++round) {
