@@ -2,12 +2,16 @@
 // RGBA8 target with texelFetch (a box blur, the access pattern of Sobel), at 1920x1080 and
 // 3840x2160, 1 and 2 threads, against the memory-bandwidth floor measured in the same run:
 // a plain copy of the same bytes (read the input, write the output). The counter x_copy is
-// post time / copy time. Run: build/benchmarks/bench_post
+// post time / copy time. The seed's post passes (Sobel, pixelation's two passes) run the
+// same way on the same image, so that their 1- and 2-thread times are seen without the
+// frame's surface pass before them. Run: build/benchmarks/bench_post
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cstring>
 
+#include "npr/pixelation.h"
+#include "npr/sobel.h"
 #include "rasterizer/renderer.h"
 #include "rasterizer/sampler.h"
 
@@ -38,23 +42,24 @@ double copy_seconds(const xh::Texture& src, xh::Texture& dst) {
   return best;
 }
 
-void BM_Post3x3(benchmark::State& st) {
-  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+// A full-screen pass of `prog` reading src (an RGBA8 image of w x h) into an RGBA8 target
+// of dw x dh, timed against the copy of src.
+template <class Prog>
+void run_pass(benchmark::State& st, Prog& prog, xh::Sampler2D Prog::*sampler, int w, int h, int dw, int dh) {
   const int threads = static_cast<int>(st.range(2));
-  xh::Texture src(xh::Format::rgba8, w, h), dst(xh::Format::rgba8, w, h);
+  xh::Texture src(xh::Format::rgba8, w, h), dst(xh::Format::rgba8, dw, dh);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) src.texels<uint32_t>()[y * src.pitch() + x] = uint32_t(x * 2654435761u ^ y * 40503u);
   const xh::MipTexture view = xh::MipTexture::view(src);
-  Box3x3 prog;
-  prog.tex = xh::Sampler2D{&view, {}};
+  prog.*sampler = xh::Sampler2D{&view, {}};
   xh::Framebuffer fb;
   fb.color[0] = &dst;
   xh::DrawState ps;
-  ps.viewport = {0, 0, w, h};
+  ps.viewport = {0, 0, dw, dh};
   ps.textures[0] = &src;
   xh::Renderer r(threads);
   r.post(ps, fb, prog);
-  const double copy = copy_seconds(src, dst);
+  const double copy = copy_seconds(src, src.width() == dw ? dst : src);
   double total = 0.0;
   for (auto _ : st) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -63,7 +68,35 @@ void BM_Post3x3(benchmark::State& st) {
   }
   st.counters["copy_ms"] = copy * 1e3;
   st.counters["x_copy"] = total / double(st.iterations()) / copy;
-  st.counters["Mpixels/s"] = double(w) * h * double(st.iterations()) / total * 1e-6;
+  st.counters["Mpixels/s"] = double(dw) * dh * double(st.iterations()) / total * 1e-6;
+}
+
+void BM_Post3x3(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  Box3x3 prog;
+  run_pass(st, prog, &Box3x3::tex, w, h, w, h);
+}
+
+// Sobel over the colour, inked over it (the filter's defaults).
+void BM_Sobel(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  xh::Sobel prog;
+  run_pass(st, prog, &xh::Sobel::image, w, h, w, h);
+}
+
+// Pixelation's passes at the default 9-pixel blocks: the block means, and the upscale
+// of a means image back to full size.
+void BM_PixelationMean(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  xh::PixelationMean prog;
+  const int ps = prog.pixelSize;
+  run_pass(st, prog, &xh::PixelationMean::image, w, h, (w + ps - 1) / ps, (h + ps - 1) / ps);
+}
+void BM_PixelationUpscale(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  xh::PixelationUpscale prog;
+  const int ps = prog.pixelSize;
+  run_pass(st, prog, &xh::PixelationUpscale::means, (w + ps - 1) / ps, (h + ps - 1) / ps, w, h);
 }
 
 }  // namespace
@@ -71,5 +104,8 @@ void BM_Post3x3(benchmark::State& st) {
 BENCHMARK(BM_Post3x3)
     ->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({3840, 2160, 1})->Args({3840, 2160, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Sobel)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({512, 512, 1})->Args({512, 512, 2})->Args({256, 256, 1})->Args({256, 256, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PixelationMean)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PixelationUpscale)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

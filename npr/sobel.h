@@ -11,7 +11,12 @@
 //   else:    color = vec4(1.0 - sobel.rgb, 1.0)        // the seed's look
 //
 // The neighbourhood is read with texelFetch at clamped coordinates (GL's clamp-to-edge),
-// so the image border is not an edge. The seed builds n[] from texture() at texCoord
+// so the image border is not an edge. The fast path reads each of a 4x4 block's 6x6
+// texels once (texelWindow3x3) and forms the kernels as separable sums shared between
+// neighbouring pixels: sobel_edge_h is the column sums (n[2] + (2.0*n[5]) + n[8]) of
+// the right column minus the left's, sobel_edge_v the row sums of the bottom row minus
+// the top's, so every pixel gets the float operations of the expression above, in its
+// order: the same bits as nine fetches. The seed builds n[] from texture() at texCoord
 // offsets and says its Sobel stayed broken; this one is exact per texel. For source =
 // depth the kernel sees only the w channel, for normal only xyz.
 #pragma once
@@ -40,25 +45,60 @@ struct Sobel {
                           FragmentOutputs<T, 1>& out) const {
     const Sampler2D& src = source == 0 ? image : gbuffer;
     const int_t<T> x = pixel_index(gl.gl_FragCoord.x), y = pixel_index(gl.gl_FragCoord.y);
-    tvec4<T> n[9];
-    texelFetch3x3(src, x, y, 0, n);
+    tvec4<T> sobel_edge_h, sobel_edge_v, centre;
+    edges(src, x, y, sobel_edge_h, sobel_edge_v, centre);
     if (source == 1) {  // normals: xyz only
-      for (tvec4<T>& v : n) v.w = T(0.0f);
+      sobel_edge_h.w = sobel_edge_v.w = T(0.0f);
     } else if (source == 2) {  // distance: w only
-      for (tvec4<T>& v : n) v = tvec4<T>(v.w, v.w, v.w, T(0.0f));
+      sobel_edge_h = tvec4<T>(sobel_edge_h.w, sobel_edge_h.w, sobel_edge_h.w, T(0.0f));
+      sobel_edge_v = tvec4<T>(sobel_edge_v.w, sobel_edge_v.w, sobel_edge_v.w, T(0.0f));
     }
-    const tvec4<T> sobel_edge_h = n[2] + (n[5] * 2.0f) + n[8] - (n[0] + (n[3] * 2.0f) + n[6]);
-    const tvec4<T> sobel_edge_v = n[0] + (n[1] * 2.0f) + n[2] - (n[6] + (n[7] * 2.0f) + n[8]);
     const tvec4<T> s2 = sobel_edge_h * sobel_edge_h + sobel_edge_v * sobel_edge_v;
     const tvec3<T> sobel(sqrt(s2.x), sqrt(s2.y), sqrt(s2.z));
     if (overlay) {
-      const tvec4<T> base = texelFetch<T>(image, x, y, 0);
+      const tvec4<T> base = source == 0 ? centre : texelFetch<T>(image, x, y, 0);
       const T strength = source == 2 ? sobel.x : length(sobel);
       const T inked = step(threshold, strength);
       out.color[0] = tvec4<T>(mix(base.xyz(), tvec3<T>(ink), inked), T(1.0f));
     } else {
       out.color[0] = tvec4<T>(T(1.0f) - sobel.x, T(1.0f) - sobel.y, T(1.0f) - sobel.z, T(1.0f));
     }
+  }
+
+  // The kernels over every channel of src at (x, y), and the texel itself (n[4]).
+  template <class T>
+  XH_INLINE static void edges(const Sampler2D& src, const int_t<T>& x, const int_t<T>& y, tvec4<T>& h, tvec4<T>& v,
+                              tvec4<T>& centre) {
+    if constexpr (!std::is_same_v<T, float>) {
+      tvec4<T> w[3];
+      if (texelWindow3x3(src, x, y, 0, w)) {
+        // Per channel, with window rows in pairs (texelWindow3x3): output rows 0-1 and 2-3
+        // of the block come from window rows 0-3 and 2-5.
+        auto kernels = [](const vfloat r0, const vfloat r1, const vfloat r2, vfloat& hc, vfloat& vc, vfloat& cc) {
+          // Rows 1-2 and 3-4: the middle rows of each output pair's neighbourhoods.
+          const vfloat r12 = shift_lanes<8>(r0, r1), r34 = shift_lanes<8>(r1, r2);
+          // Column sums, bottom + 2 middle + top: n[2] + (2.0*n[5]) + n[8] at each column.
+          const vfloat c01 = r0 + (r12 * 2.0f) + r1, c23 = r1 + (r34 * 2.0f) + r2;
+          // Row sums, left + 2 middle + right: n[0] + (2.0*n[1]) + n[2] at each row.
+          auto row_sum = [](const vfloat r) { return r + (shift_lanes<1>(r, r) * 2.0f) + shift_lanes<2>(r, r); };
+          const vfloat s0 = row_sum(r0), s1 = row_sum(r1), s2 = row_sum(r2);
+          // Output lane 4 * row + col from the pair (row / 2), window column col (+1, +2).
+          hc = permute2(c01, c23, kWindowCol2) - permute2(c01, c23, kWindowCol0);
+          vc = permute2(s0 - s1, s1 - s2, kWindowCol0);
+          cc = permute2(r12, r34, kWindowCol1);
+        };
+        kernels(w[0].x, w[1].x, w[2].x, h.x, v.x, centre.x);
+        kernels(w[0].y, w[1].y, w[2].y, h.y, v.y, centre.y);
+        kernels(w[0].z, w[1].z, w[2].z, h.z, v.z, centre.z);
+        kernels(w[0].w, w[1].w, w[2].w, h.w, v.w, centre.w);
+        return;
+      }
+    }
+    tvec4<T> n[9];
+    texelFetch3x3(src, x, y, 0, n);
+    h = n[2] + (n[5] * 2.0f) + n[8] - (n[0] + (n[3] * 2.0f) + n[6]);
+    v = n[0] + (n[1] * 2.0f) + n[2] - (n[6] + (n[7] * 2.0f) + n[8]);
+    centre = n[4];
   }
 };
 

@@ -284,6 +284,9 @@ struct PostPass {
   }
 };
 
+template <class P> inline constexpr bool is_post_pass = false;
+template <class Post> inline constexpr bool is_post_pass<PostPass<Post>> = true;
+
 template <class P> constexpr bool program_has_geometry() {
   return requires { P::geometry_in; };
 }

@@ -381,6 +381,43 @@ XH_INLINE void texelFetch3x3(const Sampler2D& s, const int_t<T>& x, const int_t<
     }
 }
 
+// The 6x6 texels that the 3x3 neighbourhoods of a 4x4 block of texels read, each read
+// once: for 16 lanes that are the block with lower-left corner (x0, y0), the texels from
+// (x0 - 1, y0 - 1) at texelFetch3x3's clamp-to-edge coordinates, as three vectors of
+// two window rows: w[k] holds window row 2k in lanes 0-7 and row 2k + 1 in lanes 8-15,
+// columns x0 - 1 ... x0 + 6 (columns 6 and 7 are read but lie outside the
+// neighbourhoods). Each texel has texelFetch's value, bit for bit. False (w untouched)
+// when the lanes are not such a block; a kernel then reads texelFetch3x3.
+XH_INLINE bool texelWindow3x3(const Sampler2D& s, const vint& x, const vint& y, int lod, tvec4<vfloat> w[3]) {
+  const glm::ivec2 size = textureSize(s, lod);
+  if (size.x <= 0) return false;
+  const int x0 = lane(x, 0), y0 = lane(y, 0);
+  if (!sampler_detail::is_block(x, y, x0, y0)) return false;
+  const Texture& t = s.texture->level(lod);
+  if (t.format() == Format::rgba8 && x0 >= 1 && y0 >= 1 && x0 + 4 < size.x && y0 + 4 < size.y && x0 + 6 < t.pitch()) {
+    // Inside the level: two 8-texel rows (32 bytes each) per vector.
+    const int32_t* p = reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + ptrdiff_t(y0 - 1) * t.pitch() + (x0 - 1);
+    for (int k = 0; k < 3; ++k) w[k] = unpack_rgba8(load_row_pair<vint>(p + ptrdiff_t(2 * k) * t.pitch(), t.pitch()));
+    return true;
+  }
+  const vint col = clamp(vint(x0 - 1) + vint(kWindowX), 0, size.x - 1);
+  for (int k = 0; k < 3; ++k) {
+    w[k] = texelFetch<vfloat>(s, col, clamp(vint(y0 - 1 + 2 * k) + vint(kWindowY), 0, size.y - 1), lod);
+  }
+  return true;
+}
+
+// From texelWindow3x3's vectors to the block's lanes: lane 4 * row + col of the block
+// takes window column col + k of window row row + 1 - (from the pair w[row / 2],
+// w[row / 2 + 1] with permute2): k = 0, 1, 2 are the left, middle and right columns
+// of its neighbourhood.
+constexpr simd_detail::v16i window_to_block(int k) {
+  return simd_detail::v16i{k,      k + 1,  k + 2,  k + 3,  k + 8,  k + 9,  k + 10, k + 11,
+                           k + 16, k + 17, k + 18, k + 19, k + 24, k + 25, k + 26, k + 27};
+}
+inline constexpr simd_detail::v16i kWindowCol0 = window_to_block(0), kWindowCol1 = window_to_block(1),
+                                   kWindowCol2 = window_to_block(2);
+
 // ivec2(gl_FragCoord.xy): the pixel a fragment is in.
 template <class T> XH_INLINE int_t<T> pixel_index(T coord) {
   if constexpr (std::is_same_v<T, float>) return static_cast<int>(std::floor(coord));

@@ -300,4 +300,30 @@ XH_INLINE V load_rows(const E* p, int pitch) {
   return V(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
 }
 
+// Two rows of eight 4-byte texels, p and p + pitch, as lanes 0-7 and 8-15 (two 32-byte
+// loads joined in a register).
+template <class V, class E>
+XH_INLINE V load_row_pair(const E* p, int pitch) {
+  typedef E v8 __attribute__((vector_size(32)));
+  v8 r0, r1;
+  std::memcpy(&r0, p, 32);
+  std::memcpy(&r1, p + pitch, 32);
+  return V(__builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+}
+// Each lane's place in a pair of 8-texel rows (load_row_pair).
+inline constexpr simd_detail::v16i kWindowX = {0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7};
+inline constexpr simd_detail::v16i kWindowY = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+
+// Lane i of the result is lane i + N of the 32 lanes a, b (a's lanes, then b's): one valignd.
+template <int N> XH_INLINE vfloat shift_lanes(const vfloat& a, const vfloat& b) {
+  static_assert(N > 0 && N < kLanes);
+  constexpr simd_detail::v16i idx = {N,      N + 1,  N + 2,  N + 3,  N + 4,  N + 5,  N + 6,  N + 7,
+                                     N + 8,  N + 9,  N + 10, N + 11, N + 12, N + 13, N + 14, N + 15};
+  return vfloat(__builtin_shuffle(a.v, b.v, idx));
+}
+// Lane i of the result is lane idx[i] (0..31) of a's lanes followed by b's: one vpermt2ps.
+XH_INLINE vfloat permute2(const vfloat& a, const vfloat& b, const simd_detail::v16i& idx) {
+  return vfloat(__builtin_shuffle(a.v, b.v, idx));
+}
+
 }  // namespace xh

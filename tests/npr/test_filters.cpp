@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -555,6 +557,61 @@ TEST(Filters, PassStatsAddUpToTheFrame) {
   EXPECT_EQ(emitted, st.lines);
   EXPECT_EQ(int(st.pass_stats.size()), st.passes);
   EXPECT_EQ(st.pass_stats[3].draw.fragments, 160u * 120u);  // a post pass shades every pixel once
+}
+
+}  // namespace
+}  // namespace xh
+
+namespace xh {
+namespace {
+
+// Sobel's fast path reads each block's 6x6 texels once and sums the kernels separably
+// (sobel.h); the scalar path runs the GLSL expression over nine texelFetch calls. Both
+// must give the same floats on every source, with and without the overlay, inside the
+// image and along its edges (70x37: blocks cut by the right and top edges), on random
+// texels: an rgba32f target shows any difference in the last bit.
+TEST(Filters, SobelSeparableSumsMatchTheNineFetchKernel) {
+  constexpr int W = 70, H = 37;
+  Texture color(Format::rgba8, W, H), gbuf(Format::rgba32f, W, H);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      color.texels<uint32_t>()[y * color.pitch() + x] = uint32_t(rng());
+      for (int c = 0; c < 4; ++c) gbuf.texels<float>()[(y * gbuf.pitch() + x) * 4 + c] = u(rng);
+    }
+  const MipTexture cv = MipTexture::view(color), gv = MipTexture::view(gbuf);
+  Renderer r(2);
+  int inked = 0;
+  for (int source = 0; source < 3; ++source)
+    for (bool overlay : {true, false}) {
+      Sobel prog;
+      prog.source = source;
+      prog.overlay = overlay;
+      prog.threshold = 1.0f;
+      prog.image = Sampler2D{&cv, {}};
+      prog.gbuffer = Sampler2D{&gv, {}};
+      DrawState ps;
+      ps.viewport = {0, 0, W, H};
+      ps.textures = {&color, &gbuf};
+      Texture fast(Format::rgba32f, W, H), ref(Format::rgba32f, W, H);
+      Framebuffer fb;
+      fb.color[0] = &fast;
+      r.set_shading_path(ShadingPath::simd);
+      r.post(ps, fb, prog);
+      fb.color[0] = &ref;
+      r.set_shading_path(ShadingPath::scalar);
+      r.post(ps, fb, prog);
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+          const glm::vec4 a = fast.read(x, y), b = ref.read(x, y);
+          ASSERT_EQ(std::memcmp(&a, &b, sizeof(a)), 0)
+              << "source " << source << (overlay ? " overlay" : "") << " at " << x << "," << y << ": " << a.x << " "
+              << b.x;
+          if (overlay && a == glm::vec4(0.0f, 0.0f, 0.0f, 1.0f)) ++inked;
+        }
+    }
+  EXPECT_GT(inked, 0) << "the threshold inked nothing: the overlay went untested";
 }
 
 }  // namespace
