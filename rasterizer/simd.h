@@ -104,8 +104,20 @@ struct vmask {
 struct vint {
   simd_detail::v16i v;
   XH_INLINE vint() : v{} {}
-  XH_INLINE vint(int32_t s) : v(simd_detail::v16i{} + s) {}  // NOLINT: broadcast
+  XH_INLINE vint(int32_t s) : v(broadcast(s)) {}  // NOLINT: broadcast
   XH_INLINE explicit vint(simd_detail::v16i x) : v(x) {}
+  // The broadcast built from the integer's bits as a float vector: GCC 12 expanded
+  // v16i{} + s, under AVX-512, into 16 masked one-lane broadcasts (kmovw and
+  // vpbroadcastd{k} per lane: 1678 such instructions in the binary) wherever the
+  // broadcast fed a compare and a select; through the float domain it is one vmovd
+  // and one vbroadcastss. No arithmetic touches the bits.
+  XH_INLINE static simd_detail::v16i broadcast(int32_t s) {
+    const float f = __builtin_bit_cast(float, s);
+    simd_detail::v16i r;
+    const simd_detail::v16f b = {f, f, f, f, f, f, f, f, f, f, f, f, f, f, f, f};
+    std::memcpy(&r, &b, sizeof(r));
+    return r;
+  }
   XH_INLINE int32_t operator[](int i) const { return v[i]; }
   XH_INLINE void set(int i, int32_t s) { v[i] = s; }
 };
