@@ -251,7 +251,60 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN tvec4<v
   return fetch_lanes(t, x, y, lod);
 }
 
+// Lane by lane: each lane's level, its rows, its four texels.
+XH_INLINE void bilinear_texels_lanes(const MipTexture& m, const vint& d, const vint& x0, const vint& x1,
+                                     const vint& y0, const vint& y1, vint t[4]) {
+  for (int i = 0; i < kLanes; ++i) {
+    const Texture& l = m.level(d[i]);
+    const uint32_t* p = l.texels<uint32_t>();
+    const ptrdiff_t r0 = ptrdiff_t(y0[i]) * l.pitch(), r1 = ptrdiff_t(y1[i]) * l.pitch();
+    t[0].set(i, int32_t(p[r0 + x0[i]]));
+    t[1].set(i, int32_t(p[r0 + x1[i]]));
+    t[2].set(i, int32_t(p[r1 + x0[i]]));
+    t[3].set(i, int32_t(p[r1 + x1[i]]));
+  }
+}
+XH_FLATTEN void bilinear_texels_generic(const MipTexture& m, const vint& d, const vint& x0, const vint& x1,
+                                        const vint& y0, const vint& y1, vint t[4]) {
+  bilinear_texels_lanes(m, d, x0, x1, y0, y1, t);
+}
+// The AVX-512 copy: where the 16 lanes share one level (nearly every block of a smoothly
+// shaded surface), four 16-lane vpgatherdd; the lane loop (64 scalar loads and as many
+// lane extracts and inserts) was most of hatching's fragment time.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void bilinear_texels_avx512(
+    const MipTexture& m, const vint& d, const vint& x0, const vint& x1, const vint& y0, const vint& y1, vint t[4]) {
+  __m512i dv;
+  std::memcpy(&dv, &d.v, sizeof(dv));
+  const int level = d[0];
+  if (_mm512_cmpneq_epi32_mask(dv, _mm512_set1_epi32(level)) != 0) {
+    bilinear_texels_lanes(m, d, x0, x1, y0, y1, t);
+    return;
+  }
+  const Texture& l = m.level(level);
+  const int32_t* p = reinterpret_cast<const int32_t*>(l.texels<uint32_t>());
+  __m512i xa, xb, ya, yb;
+  std::memcpy(&xa, &x0.v, sizeof(xa));
+  std::memcpy(&xb, &x1.v, sizeof(xb));
+  std::memcpy(&ya, &y0.v, sizeof(ya));
+  std::memcpy(&yb, &y1.v, sizeof(yb));
+  // y * pitch + x < 2^28 texels (kMaxTextureSize squared): no overflow in 32 bits.
+  const __m512i pitch = _mm512_set1_epi32(l.pitch());
+  const __m512i r0 = _mm512_mullo_epi32(ya, pitch), r1 = _mm512_mullo_epi32(yb, pitch);
+  const __m512i g[4] = {_mm512_i32gather_epi32(_mm512_add_epi32(r0, xa), p, 4),
+                        _mm512_i32gather_epi32(_mm512_add_epi32(r0, xb), p, 4),
+                        _mm512_i32gather_epi32(_mm512_add_epi32(r1, xa), p, 4),
+                        _mm512_i32gather_epi32(_mm512_add_epi32(r1, xb), p, 4)};
+  for (int k = 0; k < 4; ++k) std::memcpy(&t[k].v, &g[k], sizeof(g[k]));
+}
+
 }  // namespace
+
+void bilinear_texels(const MipTexture& m, const vint& d, const vint& x0, const vint& x1, const vint& y0,
+                     const vint& y1, vint t[4]) {
+  static const bool wide = cpu_has_avx512();
+  if (wide) bilinear_texels_avx512(m, d, x0, x1, y0, y1, t);
+  else bilinear_texels_generic(m, d, x0, x1, y0, y1, t);
+}
 
 tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod) {
   // Out of line on purpose: inlined into texelFetch it bloated every fetch site and made

@@ -92,6 +92,10 @@ float compute_lod(const Sampler2D& s, float dudx, float dvdx, float dudy, float 
 glm::vec4 texel_fetch(const MipTexture& t, int x, int y, int lod);  // (0,0,0,1) outside
 // texel_fetch on 16 lanes (t may be null: incomplete, (0,0,0,1)).
 tvec4<vfloat> texel_fetch_lanes(const MipTexture* t, const vint& x, const vint& y, int lod);
+// The RGBA8 texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) of each lane's level d (all in
+// range): a bilinear footprint, as t[0..3]. Out of line, per machine (sampler.cpp).
+void bilinear_texels(const MipTexture& m, const vint& d, const vint& x0, const vint& x1, const vint& y0,
+                     const vint& y1, vint t[4]);
 // 16 packed RGBA8 texels as floats, each channel c / 255 as Texture::read converts it.
 XH_INLINE tvec4<vfloat> unpack_rgba8(vint v) {
   const vint m(255);
@@ -170,16 +174,9 @@ XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vf
   const vfloat a = xs - floor(xs), b = ys - floor(ys);
   const vint x0 = wrap(i0, w, st.wrap_s), x1 = wrap(i0 + vint(1), w, st.wrap_s);
   const vint y0 = wrap(j0, h, st.wrap_t), y1 = wrap(j0 + vint(1), h, st.wrap_t);
-  vint t00, t10, t01, t11;
-  for (int i = 0; i < kLanes; ++i) {
-    const Texture& l = m.level(d[i]);
-    const uint32_t* p = l.texels<uint32_t>();
-    const ptrdiff_t r0 = ptrdiff_t(y0[i]) * l.pitch(), r1 = ptrdiff_t(y1[i]) * l.pitch();
-    t00.set(i, int32_t(p[r0 + x0[i]]));
-    t10.set(i, int32_t(p[r0 + x1[i]]));
-    t01.set(i, int32_t(p[r1 + x0[i]]));
-    t11.set(i, int32_t(p[r1 + x1[i]]));
-  }
+  vint t[4];
+  bilinear_texels(m, d, x0, x1, y0, y1, t);
+  const vint &t00 = t[0], &t10 = t[1], &t01 = t[2], &t11 = t[3];
   const vfloat a0 = vfloat(1.0f) - a, b0 = vfloat(1.0f) - b;
   auto channel = [&](int shift) {
     const vint k(255);
