@@ -46,7 +46,7 @@ struct Sobel {
     const Sampler2D& src = source == 0 ? image : gbuffer;
     const int_t<T> x = pixel_index(gl.gl_FragCoord.x), y = pixel_index(gl.gl_FragCoord.y);
     tvec4<T> sobel_edge_h, sobel_edge_v, centre;
-    edges(src, x, y, sobel_edge_h, sobel_edge_v, centre);
+    edges(src, x, y, source == 2, sobel_edge_h, sobel_edge_v, centre);
     if (source == 1) {  // normals: xyz only
       sobel_edge_h.w = sobel_edge_v.w = T(0.0f);
     } else if (source == 2) {  // distance: w only
@@ -65,10 +65,11 @@ struct Sobel {
     }
   }
 
-  // The kernels over every channel of src at (x, y), and the texel itself (n[4]).
+  // The kernels of src at (x, y), and the texel itself (n[4]). The fast path forms only
+  // the channels the source uses (w alone for depth, xyz otherwise), leaving the others 0.
   template <class T>
-  XH_INLINE static void edges(const Sampler2D& src, const int_t<T>& x, const int_t<T>& y, tvec4<T>& h, tvec4<T>& v,
-                              tvec4<T>& centre) {
+  XH_INLINE static void edges(const Sampler2D& src, const int_t<T>& x, const int_t<T>& y, bool w_only, tvec4<T>& h,
+                              tvec4<T>& v, tvec4<T>& centre) {
     if constexpr (!std::is_same_v<T, float>) {
       tvec4<T> w[3];
       if (texelWindow3x3(src, x, y, 0, w)) {
@@ -87,10 +88,14 @@ struct Sobel {
           vc = permute2(s0 - s1, s1 - s2, kWindowCol0);
           cc = permute2(r12, r34, kWindowCol1);
         };
-        kernels(w[0].x, w[1].x, w[2].x, h.x, v.x, centre.x);
-        kernels(w[0].y, w[1].y, w[2].y, h.y, v.y, centre.y);
-        kernels(w[0].z, w[1].z, w[2].z, h.z, v.z, centre.z);
-        kernels(w[0].w, w[1].w, w[2].w, h.w, v.w, centre.w);
+        h = v = centre = tvec4<T>(T(0.0f));
+        if (w_only) {
+          kernels(w[0].w, w[1].w, w[2].w, h.w, v.w, centre.w);
+        } else {
+          kernels(w[0].x, w[1].x, w[2].x, h.x, v.x, centre.x);
+          kernels(w[0].y, w[1].y, w[2].y, h.y, v.y, centre.y);
+          kernels(w[0].z, w[1].z, w[2].z, h.z, v.z, centre.z);
+        }
         return;
       }
     }

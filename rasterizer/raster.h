@@ -490,30 +490,29 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
 // A post pass reads its sources around the pixel it writes, and a 64x64 tile touches
 // only four or five cache lines of each 7680-byte row of a 1080p image: too few for the
 // hardware prefetchers to follow, so every row came from L3 or memory at full latency
-// while the block row before it was shaded. The next block row's lines (one row and
-// one texel more on each side, for 3x3 kernels) of the target and of every sampled
-// texture of the same size are requested here, a block row ahead.
-XH_INLINE void prefetch_texture_rows(const Texture& t, int x0, int x1, int ya, int yb) {
+// while the block row before it was shaded. So the next block row's lines are requested
+// a block row ahead: rows y0..y1, columns x0..x1 of the target, and one texel more on
+// every side (3x3 kernels) of each sampled texture of the target's size.
+XH_INLINE void prefetch_texture_rows(const Texture& t, int x0, int x1, int y0, int y1) {
   const size_t bpp = format_bytes(t.format());
-  x0 = std::max(x0 - 1, 0);
-  x1 = std::min(x1 + 1, t.width() - 1);
-  ya = std::max(ya, 0);
-  yb = std::min(yb, t.height() - 1);
-  const std::byte* base = t.data();
-  for (int y = ya; y <= yb; ++y) {
-    const std::byte* row = base + (static_cast<size_t>(y) * t.pitch()) * bpp;
+  x0 = std::max(x0, 0);
+  x1 = std::min(x1, t.width() - 1);
+  y0 = std::max(y0, 0);
+  y1 = std::min(y1, t.height() - 1);
+  for (int y = y0; y <= y1; ++y) {
+    const std::byte* row = t.data() + static_cast<size_t>(y) * t.pitch() * bpp;
     const uintptr_t a = reinterpret_cast<uintptr_t>(row + x0 * bpp) & ~uintptr_t(63);
     const uintptr_t b = reinterpret_cast<uintptr_t>(row + x1 * bpp);
     for (uintptr_t p = a; p <= b; p += 64) __builtin_prefetch(reinterpret_cast<const void*>(p));
   }
 }
-XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int ya, int yb) {
+XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int y0, int y1) {
   const Texture* target = job.fb.color[0];
   if (!target) return;
-  prefetch_texture_rows(*target, x0, x1, ya, yb);
+  prefetch_texture_rows(*target, x0, x1, y0, y1);
   for (const Texture* t : job.state->textures) {
     if (t && t != target && t->width() == target->width() && t->height() == target->height()) {
-      prefetch_texture_rows(*t, x0, x1, ya - 1, yb + 1);
+      prefetch_texture_rows(*t, x0 - 1, x1 + 1, y0 - 1, y1 + 1);
     }
   }
 }
@@ -541,7 +540,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
   const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
   for (int by = y0 & ~3; by <= y1; by += 4) {
-    if constexpr (is_post_pass<P>) prefetch_rows(job, x0, x1, by + 4, std::min(by + 8, y1 + 2));
+    if constexpr (is_post_pass<P>) prefetch_rows(job, x0, x1, by + 4, std::min(by + 7, y1));
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
       const int64_t sx = int64_t(bx) * kSubpixels + kSubpixels / 2;
       const int64_t sy = int64_t(by) * kSubpixels + kSubpixels / 2;

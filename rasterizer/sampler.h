@@ -288,13 +288,9 @@ XH_INLINE vfloat permute(const vfloat& v, const vint& idx) { return vfloat(__bui
 // storage offset and each lane's place in it. Pixelation's upscale is the case: a 4x4
 // fragment block reads at most 2x2 block means.
 XH_INLINE bool in_window(const Texture& t, const vint& x, const vint& y, ptrdiff_t& at, vint& idx) {
-  // The anchor is formed in the vector registers: GCC 12 built vint(std::min(...)) from
-  // a scalar as 16 masked one-lane broadcasts.
-  const vint xa = broadcast_lane0(x), ya = broadcast_lane0(y), xm(t.width() - 4), ym(t.height() - 4);
-  const vint x0v = select(xm < xa, xm, xa), y0v = select(ym < ya, ym, ya);
-  const int x0 = lane(x0v, 0), y0 = lane(y0v, 0);
+  const int x0 = std::min(lane(x, 0), t.width() - 4), y0 = std::min(lane(y, 0), t.height() - 4);
   if (x0 < 0 || y0 < 0) return false;
-  const vint dx = x - x0v, dy = y - y0v;
+  const vint dx = x - vint(x0), dy = y - vint(y0);
   if (!is_zero((dx | dy) & vint(~3))) return false;
   at = ptrdiff_t(y0) * t.pitch() + x0;
   idx = (dy << 2) | dx;

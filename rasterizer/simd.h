@@ -312,11 +312,6 @@ XH_INLINE V load_rows(const E* p, int pitch) {
   return V(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
 }
 
-// Lane 0 in every lane (one vpbroadcastd).
-XH_INLINE vint broadcast_lane0(const vint& a) {
-  return vint(__builtin_shufflevector(a.v, a.v, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0));
-}
-
 // Two rows of eight 4-byte texels, p and p + pitch, as lanes 0-7 and 8-15 (two 32-byte
 // loads joined in a register).
 template <class V, class E>
