@@ -81,6 +81,16 @@ struct vmask {
   XH_INLINE vmask(bool b) : m(simd_detail::v16i{} + (b ? -1 : 0)) {}  // NOLINT: broadcast
   XH_INLINE bool operator[](int i) const { return m[i] != 0; }
   XH_INLINE void set(int i, bool b) { m[i] = b ? -1 : 0; }
+  // The lanes as a plain integer vector (all-ones bits or 0), which GCC cannot fold back
+  // into a boolean vector: see mask_bits below for why.
+  XH_INLINE simd_detail::v16i plain() const {
+    using simd_detail::v16f;
+    const v16f ones = v16f{} + __builtin_bit_cast(float, int32_t(-1));
+    const v16f f = m != 0 ? ones : v16f{};
+    simd_detail::v16i r;
+    std::memcpy(&r, &f, sizeof(r));
+    return r;
+  }
   // The 16 lanes as a bit mask (bit i = lane i): lane weights, then an OR tree of
   // shuffles (a handful of instructions, not 16 extracts).
   XH_INLINE uint32_t bits() const {
@@ -136,11 +146,21 @@ XH_INLINE vmask operator>=(vfloat a, vfloat b) { return vmask(a.v >= b.v); }
 XH_INLINE vmask operator==(vfloat a, vfloat b) { return vmask(a.v == b.v); }
 XH_INLINE vmask operator!=(vfloat a, vfloat b) { return vmask(a.v != b.v); }
 
-XH_INLINE vmask operator&&(vmask a, vmask b) { return vmask(a.m & b.m); }
-XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(a.m | b.m); }
-XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(a.m & b.m); }
-XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(a.m | b.m); }
-XH_INLINE vmask operator!(vmask a) { return vmask(~a.m); }
+// Combining masks (and vmask::bits). A compare written in these (non-AVX-512) inline functions has GCC 12's
+// baseline boolean vector type (32-bit booleans); once inlined into an AVX-512 tile
+// function, whose compares make k-register masks, any such boolean that is not consumed
+// by a select at once (combined with &, |, ~, or used twice) is lowered lane by lane:
+// 16 vcomiss, seta, neg and inserts per compare (208 in hatching's tile function, from
+// log2's `x < 0 || x != x` and the trilinear blend's mask). So each operand is first made
+// a plain integer vector by a float select (vmask::plain) (all-ones bits or 0), which GCC cannot fold
+// back into a boolean: one masked move per operand, and the combination stays one
+// vector instruction on both targets.
+XH_INLINE simd_detail::v16i mask_bits(vmask a) { return a.plain(); }
+XH_INLINE vmask operator&&(vmask a, vmask b) { return vmask(mask_bits(a) & mask_bits(b)); }
+XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(mask_bits(a) | mask_bits(b)); }
+XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(mask_bits(a) & mask_bits(b)); }
+XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(mask_bits(a) | mask_bits(b)); }
+XH_INLINE vmask operator!(vmask a) { return vmask(~mask_bits(a)); }
 XH_INLINE bool any(vmask a) { return a.bits() != 0; }
 XH_INLINE bool all(vmask a) { return a.bits() == 0xFFFFu; }
 XH_INLINE bool any(bool a) { return a; }
