@@ -81,8 +81,10 @@ struct Hatching : SeedSurface {
       dx = tvec2<T>(T(k), T(0.0f));
       dy = tvec2<T>(T(0.0f), T(k));
     }
-    const tvec4<T> t012 = texture(light_tones, uv, dx, dy);
-    const tvec4<T> t345 = texture(dark_tones, uv, dx, dy);
+    // texture(light_tones, uv) and texture(dark_tones, uv): one call, as both tone
+    // textures have one size and sampler state, so their footprints are worked out once.
+    tvec4<T> t012, t345;
+    texture(light_tones, dark_tones, uv, dx, dy, t012, t345);
     const T x = i * 6.0f;
     auto tent = [&](float centre) { return max(T(1.0f) - abs(x - T(centre)), T(0.0f)); };
     const T c = t012.x * tent(5.0f) + t012.y * tent(4.0f) + t012.z * tent(3.0f) + t345.x * tent(2.0f) +

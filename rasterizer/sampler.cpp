@@ -290,10 +290,12 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void bi
   // y * pitch + x < 2^28 texels (kMaxTextureSize squared): no overflow in 32 bits.
   const __m512i pitch = _mm512_set1_epi32(l.pitch());
   const __m512i r0 = _mm512_mullo_epi32(ya, pitch), r1 = _mm512_mullo_epi32(yb, pitch);
-  const __m512i g[4] = {_mm512_i32gather_epi32(_mm512_add_epi32(r0, xa), p, 4),
-                        _mm512_i32gather_epi32(_mm512_add_epi32(r0, xb), p, 4),
-                        _mm512_i32gather_epi32(_mm512_add_epi32(r1, xa), p, 4),
-                        _mm512_i32gather_epi32(_mm512_add_epi32(r1, xb), p, 4)};
+  // The masked form with a zero pass-through: the plain one's undefined operand warns.
+  const __m512i z = _mm512_setzero_si512();
+  const __m512i g[4] = {_mm512_mask_i32gather_epi32(z, 0xFFFF, _mm512_add_epi32(r0, xa), p, 4),
+                        _mm512_mask_i32gather_epi32(z, 0xFFFF, _mm512_add_epi32(r0, xb), p, 4),
+                        _mm512_mask_i32gather_epi32(z, 0xFFFF, _mm512_add_epi32(r1, xa), p, 4),
+                        _mm512_mask_i32gather_epi32(z, 0xFFFF, _mm512_add_epi32(r1, xb), p, 4)};
   for (int k = 0; k < 4; ++k) std::memcpy(&t[k].v, &g[k], sizeof(g[k]));
 }
 

@@ -160,8 +160,13 @@ XH_INLINE vfloat clamp_lod(vfloat lambda, const SamplerState& st) {
   return select(lambda < vfloat(st.min_lod), vfloat(st.min_lod), select(vfloat(st.max_lod) < lambda, vfloat(st.max_lod), lambda));
 }
 
-// Bilinear on each lane's level d (sample_level).
-XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vfloat u, vfloat v, vint d) {
+// Where each lane's bilinear footprint lies at its level d (sample_level's first half):
+// the four texel indices and the weights.
+struct Footprint {
+  vint d, x0, x1, y0, y1;
+  vfloat a, b;
+};
+XH_INLINE Footprint footprint(const MipTexture& m, const SamplerState& st, vfloat u, vfloat v, vint d) {
   const vmask fu = (u - u) == vfloat(0.0f), fv = (v - v) == vfloat(0.0f);  // finite
   u = select(fu, u, vfloat(0.0f));
   v = select(fv, v, vfloat(0.0f));
@@ -171,41 +176,149 @@ XH_INLINE tvec4<vfloat> bilinear(const MipTexture& m, const SamplerState& st, vf
   const vint w = select(ws < vint(1), vint(1), ws), h = select(hs < vint(1), vint(1), hs);
   const vfloat xs = u * to_float(w) - vfloat(0.5f), ys = v * to_float(h) - vfloat(0.5f);
   const vint i0 = ifloor(xs), j0 = ifloor(ys);
-  const vfloat a = xs - floor(xs), b = ys - floor(ys);
-  const vint x0 = wrap(i0, w, st.wrap_s), x1 = wrap(i0 + vint(1), w, st.wrap_s);
-  const vint y0 = wrap(j0, h, st.wrap_t), y1 = wrap(j0 + vint(1), h, st.wrap_t);
-  vint t[4];
-  bilinear_texels(m, d, x0, x1, y0, y1, t);
+  Footprint f;
+  f.d = d;
+  f.a = xs - floor(xs);
+  f.b = ys - floor(ys);
+  f.x0 = wrap(i0, w, st.wrap_s);
+  f.x1 = wrap(i0 + vint(1), w, st.wrap_s);
+  f.y0 = wrap(j0, h, st.wrap_t);
+  f.y1 = wrap(j0 + vint(1), h, st.wrap_t);
+  return f;
+}
+
+// The least of 16 lanes, by halving.
+XH_INLINE int32_t lane_min(const vint& x) {
+  using simd_detail::v16i;
+  v16i a = x.v;
+  v16i b = __builtin_shufflevector(a, a, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+  a = b < a ? b : a;
+  b = __builtin_shufflevector(a, a, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+  a = b < a ? b : a;
+  b = __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+  a = b < a ? b : a;
+  b = __builtin_shufflevector(a, a, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
+  a = b < a ? b : a;
+  return a[0];
+}
+
+// The RGBA8 texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) of footprint f in each of N
+// textures of the same level sizes, as t[k][0..3].
+//
+// On AVX-512 (cpu_has_avx512: the tile loops are compiled for it and inline this), where
+// the 16 lanes share one level and their footprints lie in one 8x8 window of texels
+// inside it (a block sampled near its level's scale spans 3 pixel steps of under 2
+// texels, plus the bilinear neighbour: at most 7 texels a side), each texture's window is
+// read as four pairs of 8-texel rows (64 texels in four registers) and every corner is
+// picked from them by its index in the window: two vpermt2d and a blend, against a gather
+// (vpgatherdd cost a quarter of hatching's frame) or, without AVX-512, 64 scalar loads.
+// A footprint that wraps across the texture's edge, or a block spread wider (a grazing
+// angle), or lanes on two levels, go out of line (bilinear_texels). The window's index
+// work is done once for all N textures.
+template <int N>
+XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint& f, vint (&t)[N][4]) {
+  using simd_detail::v16i;
+  if (cpu_has_avx512()) {
+    const int level = f.d[0];
+    const Texture& l = m[0]->level(level);
+    if (is_zero(f.d - vint(level)) && l.width() >= 8 && l.height() >= 8) {
+      const int wx = std::min(lane_min(f.x0), l.width() - 8), wy = std::min(lane_min(f.y0), l.height() - 8);
+      const v16i dxa = f.x0.v - wx, dxb = f.x1.v - wx, dya = f.y0.v - wy, dyb = f.y1.v - wy;
+      // Every offset in 0..7 (a negative one has its high bits set): their OR is too.
+      if (is_zero(vint((dxa | dxb | dya | dyb) & ~7))) {
+        const v16i idx[4] = {(dya << 3) + dxa, (dya << 3) + dxb, (dyb << 3) + dxa, (dyb << 3) + dxb};  // 0..63
+        vmask high[4];
+        for (int c = 0; c < 4; ++c) high[c] = vmask((idx[c] & 32) != 0);
+        for (int k = 0; k < N; ++k) {
+          typedef int32_t v8i __attribute__((vector_size(32)));
+          const Texture& lk = m[k]->level(level);
+          const int32_t* w = reinterpret_cast<const int32_t*>(lk.texels<uint32_t>()) + ptrdiff_t(wy) * lk.pitch() + wx;
+          v16i rows[4];
+          for (int r = 0; r < 4; ++r) {
+            v8i r0, r1;
+            std::memcpy(&r0, w + ptrdiff_t(2 * r) * lk.pitch(), sizeof(r0));
+            std::memcpy(&r1, w + ptrdiff_t(2 * r + 1) * lk.pitch(), sizeof(r1));
+            rows[r] = __builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+          }
+          // __builtin_shuffle takes the index modulo 32: one vpermt2d per half window.
+          for (int c = 0; c < 4; ++c) {
+            t[k][c] = select(high[c], vint(__builtin_shuffle(rows[2], rows[3], idx[c])),
+                             vint(__builtin_shuffle(rows[0], rows[1], idx[c])));
+          }
+        }
+        return;
+      }
+    }
+  }
+  for (int k = 0; k < N; ++k) bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
+}
+
+// Bilinear filtering of footprint f's texels t (sample_level's second half).
+XH_INLINE tvec4<vfloat> filter(const vint (&t)[4], const Footprint& f) {
   const vint &t00 = t[0], &t10 = t[1], &t01 = t[2], &t11 = t[3];
-  const vfloat a0 = vfloat(1.0f) - a, b0 = vfloat(1.0f) - b;
+  const vfloat a0 = vfloat(1.0f) - f.a, b0 = vfloat(1.0f) - f.b;
   auto channel = [&](int shift) {
     const vint k(255);
     const vfloat c00 = unorm8_to_float((t00 >> shift) & k), c10 = unorm8_to_float((t10 >> shift) & k);
     const vfloat c01 = unorm8_to_float((t01 >> shift) & k), c11 = unorm8_to_float((t11 >> shift) & k);
-    return (c00 * a0 + c10 * a) * b0 + (c01 * a0 + c11 * a) * b;
+    return (c00 * a0 + c10 * f.a) * b0 + (c01 * a0 + c11 * f.a) * f.b;
   };
   return tvec4<vfloat>(channel(0), channel(8), channel(16), channel(24));
 }
 
-// sample_lod on 16 lanes.
-XH_INLINE tvec4<vfloat> sample(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
-  const SamplerState& st = s.state;
+// sample_lod on 16 lanes, for N samplers that share one state and one level chain size
+// (same_footprints): the level of detail, the levels, footprints and window are worked
+// out once, and each texture's texels are filtered on their own, with the same bits as
+// N separate samples.
+template <int N>
+XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, tvec4<vfloat> (&out)[N]) {
+  const SamplerState& st = s[0]->state;
+  const MipTexture& m0 = *s[0]->texture;
+  const MipTexture* m[N];
+  for (int k = 0; k < N; ++k) m[k] = s[k]->texture;
   lambda = clamp_lod(lambda, st);
-  const int q = s.texture->levels() - 1;
-  const vmask mag = lambda <= vfloat(0.0f);
+  const int q = m0.levels() - 1;
   const bool mipmapped = st.mip_filter == MipFilter::linear;
   const vfloat fl = floor(lambda);
-  const vint d1 = mipmapped ? select(mag, vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl))) : vint(0);
+  // lambda <= 0 magnifies (the base level); the selects take each compare once.
+  const vint d1 = mipmapped ? select(lambda <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)))
+                            : vint(0);
   const vint d2 = select(vint(q) < d1 + vint(1), vint(q), d1 + vint(1));
-  const tvec4<vfloat> c1 = bilinear(*s.texture, st, u, v, d1);
-  if (!mipmapped) return c1;
-  const vmask two = !mag && !(d1 == d2) && !(lambda >= vfloat(float(q)));
-  if (!any(two)) return c1;
-  const tvec4<vfloat> c2 = bilinear(*s.texture, st, u, v, d2);
+  const Footprint f1 = footprint(m0, st, u, v, d1);
+  vint t[N][4];
+  footprint_texels<N>(m, f1, t);
+  for (int k = 0; k < N; ++k) out[k] = filter(t[k], f1);
+  if (!mipmapped) return;
+  const vmask two = !(lambda <= vfloat(0.0f)) && !(d1 == d2) && !(lambda >= vfloat(float(q)));
+  if (!any(two)) return;
+  const Footprint f2 = footprint(m0, st, u, v, d2);
+  footprint_texels<N>(m, f2, t);
   const vfloat f = lambda - fl;
-  const tvec4<vfloat> mixed = c1 * (vfloat(1.0f) - f) + c2 * f;
-  return tvec4<vfloat>(select(two, mixed.x, c1.x), select(two, mixed.y, c1.y), select(two, mixed.z, c1.z),
-                       select(two, mixed.w, c1.w));
+  for (int k = 0; k < N; ++k) {
+    const tvec4<vfloat> c2 = filter(t[k], f2);
+    const tvec4<vfloat> mixed = out[k] * (vfloat(1.0f) - f) + c2 * f;
+    out[k] = select(two, mixed, out[k]);
+  }
+}
+
+XH_INLINE tvec4<vfloat> sample_one(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
+  const Sampler2D* const one[1] = {&s};
+  tvec4<vfloat> out[1];
+  sample<1>(one, u, v, lambda, out);
+  return out[0];
+}
+
+// Whether two samplers take the same footprints for every coordinate: both on the fast
+// path, one state, level chains of one length and base size (so every level's size).
+inline bool same_footprints(const Sampler2D& a, const Sampler2D& b) {
+  if (!fast(a) || !fast(b)) return false;
+  const SamplerState &p = a.state, &q = b.state;
+  const Texture &ta = a.texture->level(0), &tb = b.texture->level(0);
+  return a.texture->levels() == b.texture->levels() && ta.width() == tb.width() && ta.height() == tb.height() &&
+         p.mag_filter == q.mag_filter && p.min_filter == q.min_filter && p.mip_filter == q.mip_filter &&
+         p.wrap_s == q.wrap_s && p.wrap_t == q.wrap_t && float_bits_to_int(p.lod_bias) == float_bits_to_int(q.lod_bias) &&
+         float_bits_to_int(p.min_lod) == float_bits_to_int(q.min_lod) &&
+         float_bits_to_int(p.max_lod) == float_bits_to_int(q.max_lod);
 }
 
 // compute_lod on 16 lanes.
@@ -221,7 +334,7 @@ XH_INLINE vfloat lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, 
 template <class T>
 XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
   if constexpr (std::is_same_v<T, vfloat>) {
-    if (sampler_detail::fast(s)) return sampler_detail::sample(s, uv.x, uv.y, lod + vfloat(s.state.lod_bias));
+    if (sampler_detail::fast(s)) return sampler_detail::sample_one(s, uv.x, uv.y, lod + vfloat(s.state.lod_bias));
   }
   return per_lane<T>([&](int i) { return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lane(lod, i) + s.state.lod_bias); });
 }
@@ -230,7 +343,7 @@ template <class T>
 XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
   if constexpr (std::is_same_v<T, vfloat>) {
     if (sampler_detail::fast(s)) {
-      return sampler_detail::sample(s, uv.x, uv.y, sampler_detail::lod(s, dPdx.x, dPdx.y, dPdy.x, dPdy.y));
+      return sampler_detail::sample_one(s, uv.x, uv.y, sampler_detail::lod(s, dPdx.x, dPdx.y, dPdy.x, dPdy.y));
     }
   }
   return per_lane<T>([&](int i) {
@@ -244,6 +357,26 @@ XH_INLINE tvec4<T> textureGrad(const Sampler2D& s, const tvec2<T>& uv, const tve
 template <class T>
 XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T>& dPdx, const tvec2<T>& dPdy) {
   return textureGrad(s, uv, dPdx, dPdy);
+}
+
+// texture(a, uv) and texture(b, uv) at one coordinate, as two calls give them. Where the
+// two samplers take the same footprints (same_footprints: hatching's two tone textures),
+// the level of detail, levels, weights and texel indices are worked out once for both.
+template <class T>
+XH_INLINE void texture(const Sampler2D& a, const Sampler2D& b, const tvec2<T>& uv, const tvec2<T>& dPdx,
+                       const tvec2<T>& dPdy, tvec4<T>& ca, tvec4<T>& cb) {
+  if constexpr (std::is_same_v<T, vfloat>) {
+    if (sampler_detail::same_footprints(a, b)) {
+      const Sampler2D* const both[2] = {&a, &b};
+      tvec4<vfloat> out[2];
+      sampler_detail::sample<2>(both, uv.x, uv.y, sampler_detail::lod(a, dPdx.x, dPdx.y, dPdy.x, dPdy.y), out);
+      ca = out[0];
+      cb = out[1];
+      return;
+    }
+  }
+  ca = texture(a, uv, dPdx, dPdy);
+  cb = texture(b, uv, dPdx, dPdy);
 }
 
 namespace sampler_detail {

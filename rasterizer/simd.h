@@ -218,10 +218,16 @@ XH_INLINE int32_t to_int(float a) { return static_cast<int32_t>(a); }
 XH_INLINE float to_float(int32_t a) { return static_cast<float>(a); }
 
 // c / 255 for integer lanes c in 0..255: a unorm8 channel as a float (GL 4.5 eq. 2.1),
-// the division Texture::read does. (Measured: two double multiplies, which round to the
-// same floats for all 256 values, were slower than the division on this machine: GCC
-// splits them into 128-bit halves; and c * (1 / 255.0f) differs for 126 of the 256.)
-XH_INLINE vfloat unorm8_to_float(vint c) { return to_float(c) / 255.0f; }
+// bit for bit the division Texture::read does, as c * 0x1.01p-8 + c * 0x1.010102p-24:
+// 1/255 split into a 12-bit head (257 / 2^16, so the first product is exact) and its
+// remainder, and the sum's single rounding lands on the correctly rounded c / 255 for
+// every c in 0..255 (Simd.Unorm8ToFloatIsTheDivision checks all 256). Two multiplies and an
+// add instead of a division: vdivps took 3 cycles a vector here, and a bilinear sample
+// converts 12 vectors. (c * (1 / 255.0f) alone differs for 126 of the 256 values.)
+XH_INLINE vfloat unorm8_to_float(vint c) {
+  const vfloat f = to_float(c);
+  return f * 0x1.01p-8f + f * 0x1.010102p-24f;
+}
 XH_INLINE float unorm8_to_float(int32_t c) { return float(c) / 255.0f; }
 
 // Exact functions, lane by lane. sqrt's loop vectorizes to one instruction (vsqrtps).

@@ -302,6 +302,86 @@ TEST(Sampler, LanesMatchTheReference) {
   }
 }
 
+// Blocks as a fragment stage samples them: the 16 lanes a 4x4 block of pixels whose
+// texture coordinate is an affine function of the pixel (so each block's footprints are
+// close together, and the sampler reads them from one window of texels where they fit),
+// at scales from magnified to several levels down, rotated and stretched, anywhere on the
+// texture and across its edges (repeat and clamp-to-edge). Every lane has the float
+// reference's bits, alone and through the two-sampler texture() (whose samplers share
+// footprints, or not: a texture of another size).
+TEST(Sampler, CoherentBlocksMatchTheReference) {
+  uint32_t seed = 777;
+  auto next = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return seed;
+  };
+  auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * float(next() >> 8) / float(1 << 24); };
+  auto random_mip = [&](int w, int h) {
+    Texture base(Format::rgba8, w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) base.texels<uint32_t>()[size_t(y) * base.pitch() + x] = next();
+    return MipTexture(base, true);
+  };
+  const MipTexture a = random_mip(64, 64), b = random_mip(64, 64), other = random_mip(128, 32);
+  int fitted = 0, blocks = 0;
+  for (int variant = 0; variant < 4; ++variant) {
+    SamplerState st;
+    st.mip_filter = variant < 2 ? MipFilter::linear : MipFilter::none;
+    st.wrap_s = variant % 2 ? Wrap::clamp_to_edge : Wrap::repeat;
+    st.wrap_t = Wrap::repeat;
+    const Sampler2D sa{&a, st}, sb{&b, st}, so{&other, st};
+    ASSERT_TRUE(sampler_detail::same_footprints(sa, sb));
+    ASSERT_FALSE(sampler_detail::same_footprints(sa, so));
+    for (int round = 0; round < 400; ++round) {
+      // Texels per pixel 1/8 .. 16 (log-uniform), a rotation and a stretch.
+      const float scale = std::exp2(uniform(-3.0f, 4.0f)) / 64.0f, angle = uniform(0.0f, 6.2831853f);
+      const float stretch = round % 3 == 0 ? uniform(1.0f, 3.0f) : 1.0f;
+      const tvec2<float> du(scale * std::cos(angle), scale * std::sin(angle));
+      const tvec2<float> dv(-scale * stretch * std::sin(angle), scale * stretch * std::cos(angle));
+      const tvec2<float> origin(uniform(-2.0f, 2.0f), uniform(-2.0f, 2.0f));
+      tvec2<vfloat> uv, dx(vfloat(du.x), vfloat(du.y)), dy(vfloat(dv.x), vfloat(dv.y));
+      for (int i = 0; i < kLanes; ++i) {
+        const float px = float(i & 3), py = float(i >> 2);
+        uv.x.set(i, origin.x + px * du.x + py * dv.x);
+        uv.y.set(i, origin.y + px * du.y + py * dv.y);
+      }
+      // How often the window applies (a block on one level whose footprints span at most 8
+      // texels a side): the case this test is for must be common.
+      const sampler_detail::Footprint f =
+          sampler_detail::footprint(a, st, uv.x, uv.y, vint(std::max(0, int(std::floor(std::log2(scale * 64.0f))))));
+      int lo_x = 1 << 30, hi_x = -1, lo_y = 1 << 30, hi_y = -1;
+      for (int i = 0; i < kLanes; ++i) {
+        lo_x = std::min({lo_x, f.x0[i], f.x1[i]});
+        hi_x = std::max({hi_x, f.x0[i], f.x1[i]});
+        lo_y = std::min({lo_y, f.y0[i], f.y1[i]});
+        hi_y = std::max({hi_y, f.y0[i], f.y1[i]});
+      }
+      fitted += hi_x - lo_x < 8 && hi_y - lo_y < 8;
+      ++blocks;
+      const tvec4<vfloat> one = texture(sa, uv, dx, dy);
+      tvec4<vfloat> pa, pb, qa, qo;
+      texture(sa, sb, uv, dx, dy, pa, pb);
+      texture(sa, so, uv, dx, dy, qa, qo);
+      for (int i = 0; i < kLanes; ++i) {
+        const tvec2<float> u1(uv.x[i], uv.y[i]);
+        const tvec4<float> ra = texture(sa, u1, du, dv), rb = texture(sb, u1, du, dv), ro = texture(so, u1, du, dv);
+        const tvec4<vfloat>* got[5] = {&one, &pa, &pb, &qa, &qo};
+        const tvec4<float>* want[5] = {&ra, &ra, &rb, &ra, &ro};
+        for (int k = 0; k < 5; ++k) {
+          const float g[4] = {got[k]->x[i], got[k]->y[i], got[k]->z[i], got[k]->w[i]};
+          const float w[4] = {want[k]->x, want[k]->y, want[k]->z, want[k]->w};
+          for (int c = 0; c < 4; ++c) {
+            ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(w[c]))
+                << "variant " << variant << " round " << round << " lane " << i << " sample " << k << " channel " << c;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(fitted, blocks / 3) << "too few blocks fit one window of texels to test that path";
+  EXPECT_LT(fitted, blocks) << "no block too wide for a window: the other path went untested";
+}
+
 }  // namespace
 }  // namespace xh
 
