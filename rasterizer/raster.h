@@ -492,7 +492,7 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
 // hardware prefetchers to follow, so every row came from L3 or memory at full latency
 // while the block row before it was shaded. So the next block row's lines are requested
 // a block row ahead: rows y0..y1, columns x0..x1 of the target, and one texel more on
-// every side (3x3 kernels) of each sampled texture of the target's size.
+// every side (3x3 kernels) of each sampled texture, scaled to its size.
 XH_INLINE void prefetch_texture_rows(const Texture& t, int x0, int x1, int y0, int y1) {
   const size_t bpp = format_bytes(t.format());
   x0 = std::max(x0, 0);
@@ -510,10 +510,16 @@ XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int y0, int y
   const Texture* target = job.fb.color[0];
   if (!target) return;
   prefetch_texture_rows(*target, x0, x1, y0, y1);
+  // A source of another size is read at the scaled place (pixelation's block means read
+  // a pixelSize times larger image: 81 cache lines a fragment block, all from memory
+  // before this), with a margin of one texel per pixel step, and one texel at least.
+  const int64_t tw = target->width(), th = target->height();
   for (const Texture* t : job.state->textures) {
-    if (t && t != target && t->width() == target->width() && t->height() == target->height()) {
-      prefetch_texture_rows(*t, x0 - 1, x1 + 1, y0 - 1, y1 + 1);
-    }
+    if (!t || t == target || t->empty()) continue;
+    const int64_t sw = t->width(), sh = t->height();
+    const int64_t mx = std::max<int64_t>(1, (sw + tw - 1) / tw), my = std::max<int64_t>(1, (sh + th - 1) / th);
+    prefetch_texture_rows(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx),
+                          int(y0 * sh / th - my), int((int64_t(y1) + 1) * sh / th + my));
   }
 }
 
