@@ -517,7 +517,7 @@ XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int y0, int y
   for (const Texture* t : job.state->textures) {
     if (!t || t == target || t->empty()) continue;
     const int64_t sw = t->width(), sh = t->height();
-    const int64_t mx = std::max<int64_t>(1, (sw + tw - 1) / tw), my = std::max<int64_t>(1, (sh + th - 1) / th);
+    const int64_t mx = (sw + tw - 1) / tw, my = (sh + th - 1) / th;  // at least 1: t is not empty
     prefetch_texture_rows(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx),
                           int(y0 * sh / th - my), int((int64_t(y1) + 1) * sh / th + my));
   }

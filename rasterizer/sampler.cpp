@@ -268,9 +268,9 @@ XH_FLATTEN void bilinear_texels_generic(const MipTexture& m, const vint& d, cons
                                         const vint& y0, const vint& y1, vint t[4]) {
   bilinear_texels_lanes(m, d, x0, x1, y0, y1, t);
 }
-// The AVX-512 copy: where the 16 lanes share one level (nearly every block of a smoothly
-// shaded surface), four 16-lane vpgatherdd; the lane loop (64 scalar loads and as many
-// lane extracts and inserts) was most of hatching's fragment time.
+// The AVX-512 copy, for the blocks footprint_texels (sampler.h) does not read from one
+// window: where the 16 lanes share one level, four 16-lane vpgatherdd instead of the lane
+// loop (64 scalar loads and as many lane extracts and inserts).
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void bilinear_texels_avx512(
     const MipTexture& m, const vint& d, const vint& x0, const vint& x1, const vint& y0, const vint& y1, vint t[4]) {
   __m512i dv;

@@ -187,21 +187,6 @@ XH_INLINE Footprint footprint(const MipTexture& m, const SamplerState& st, vfloa
   return f;
 }
 
-// The least of 16 lanes, by halving.
-XH_INLINE int32_t lane_min(const vint& x) {
-  using simd_detail::v16i;
-  v16i a = x.v;
-  v16i b = __builtin_shufflevector(a, a, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
-  a = b < a ? b : a;
-  b = __builtin_shufflevector(a, a, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
-  a = b < a ? b : a;
-  b = __builtin_shufflevector(a, a, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
-  a = b < a ? b : a;
-  b = __builtin_shufflevector(a, a, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
-  a = b < a ? b : a;
-  return a[0];
-}
-
 // The RGBA8 texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) of footprint f in each of N
 // textures of the same level sizes, as t[k][0..3].
 //

@@ -38,6 +38,19 @@ typedef int32_t v16i __attribute__((vector_size(64)));
 #define XH_FLATTEN __attribute__((flatten))
 #endif
 
+namespace simd_detail {
+// The 16 lanes folded with op (associative and commutative: |, min), in lane 0: four
+// levels of shuffles (a handful of instructions, not 16 extracts and scalar steps).
+template <class Op> XH_INLINE int32_t fold_lanes(v16i t, Op op) {
+  t = op(t, __builtin_shufflevector(t, t, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  t = op(t, __builtin_shufflevector(t, t, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  t = op(t, __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  t = op(t, __builtin_shufflevector(t, t, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+  return t[0];
+}
+inline constexpr auto lane_or = [](v16i a, v16i b) { return a | b; };
+}  // namespace simd_detail
+
 // Whether this processor runs the AVX-512 copies of the lane code (the tile loops, the
 // vertex stage, texel_fetch_lanes): AVX-512 F, BW, DQ and VL, detected once.
 inline bool cpu_has_avx512() {
@@ -81,8 +94,8 @@ struct vmask {
   XH_INLINE vmask(bool b) : m(simd_detail::v16i{} + (b ? -1 : 0)) {}  // NOLINT: broadcast
   XH_INLINE bool operator[](int i) const { return m[i] != 0; }
   XH_INLINE void set(int i, bool b) { m[i] = b ? -1 : 0; }
-  // The lanes as a plain integer vector (all-ones bits or 0), which GCC cannot fold back
-  // into a boolean vector: see mask_bits below for why.
+  // The lanes as a plain integer vector (all-ones bits or 0) made by a float select,
+  // which GCC cannot fold back into a boolean vector: see the combinators below for why.
   XH_INLINE simd_detail::v16i plain() const {
     using simd_detail::v16f;
     const v16f ones = v16f{} + __builtin_bit_cast(float, int32_t(-1));
@@ -91,17 +104,10 @@ struct vmask {
     std::memcpy(&r, &f, sizeof(r));
     return r;
   }
-  // The 16 lanes as a bit mask (bit i = lane i): lane weights, then an OR tree of
-  // shuffles (a handful of instructions, not 16 extracts).
+  // The 16 lanes as a bit mask (bit i = lane i): lane weights, then an OR fold.
   XH_INLINE uint32_t bits() const {
-    using simd_detail::v16i;
-    const v16i w = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
-    v16i t = m & w;
-    t |= __builtin_shufflevector(t, t, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
-    t |= __builtin_shufflevector(t, t, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
-    t |= __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
-    t |= __builtin_shufflevector(t, t, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
-    return static_cast<uint32_t>(t[0]);
+    const simd_detail::v16i w = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
+    return static_cast<uint32_t>(simd_detail::fold_lanes(m & w, simd_detail::lane_or));
   }
   XH_INLINE static vmask from_bits(uint32_t b) {
     using simd_detail::v16i;
@@ -146,21 +152,19 @@ XH_INLINE vmask operator>=(vfloat a, vfloat b) { return vmask(a.v >= b.v); }
 XH_INLINE vmask operator==(vfloat a, vfloat b) { return vmask(a.v == b.v); }
 XH_INLINE vmask operator!=(vfloat a, vfloat b) { return vmask(a.v != b.v); }
 
-// Combining masks (and vmask::bits). A compare written in these (non-AVX-512) inline functions has GCC 12's
+// Combining masks. A compare written in these (non-AVX-512) inline functions has GCC 12's
 // baseline boolean vector type (32-bit booleans); once inlined into an AVX-512 tile
-// function, whose compares make k-register masks, any such boolean that is not consumed
-// by a select at once (combined with &, |, ~, or used twice) is lowered lane by lane:
-// 16 vcomiss, seta, neg and inserts per compare (208 in hatching's tile function, from
-// log2's `x < 0 || x != x` and the trilinear blend's mask). So each operand is first made
-// a plain integer vector by a float select (vmask::plain) (all-ones bits or 0), which GCC cannot fold
-// back into a boolean: one masked move per operand, and the combination stays one
-// vector instruction on both targets.
-XH_INLINE simd_detail::v16i mask_bits(vmask a) { return a.plain(); }
-XH_INLINE vmask operator&&(vmask a, vmask b) { return vmask(mask_bits(a) & mask_bits(b)); }
-XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(mask_bits(a) | mask_bits(b)); }
-XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(mask_bits(a) & mask_bits(b)); }
-XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(mask_bits(a) | mask_bits(b)); }
-XH_INLINE vmask operator!(vmask a) { return vmask(~mask_bits(a)); }
+// function, whose compares make k-register masks, such a boolean that is not consumed by
+// a select at once (combined with &, |, ~) was lowered lane by lane: vcomiss, seta, neg
+// and an insert per lane (128 vcomiss in hatching's tile function, from log2's
+// `x < 0 || x != x` and the trilinear blend's mask). So each operand is first made a
+// plain integer vector (vmask::plain), which GCC cannot fold back into a boolean: one
+// masked move per operand, and the combination stays one vector instruction.
+XH_INLINE vmask operator&&(vmask a, vmask b) { return vmask(a.plain() & b.plain()); }
+XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(a.plain() | b.plain()); }
+XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(a.plain() & b.plain()); }
+XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(a.plain() | b.plain()); }
+XH_INLINE vmask operator!(vmask a) { return vmask(~a.plain()); }
 XH_INLINE bool any(vmask a) { return a.bits() != 0; }
 XH_INLINE bool all(vmask a) { return a.bits() == 0xFFFFu; }
 XH_INLINE bool any(bool a) { return a; }
@@ -308,14 +312,10 @@ XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
 
 // Whether every lane is 0: an OR tree of shuffles (integer lane compares can cost 16
 // scalar compares where GCC lowers them outside an AVX-512 function).
-XH_INLINE bool is_zero(vint a) {
-  using simd_detail::v16i;
-  v16i t = a.v;
-  t |= __builtin_shufflevector(t, t, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
-  t |= __builtin_shufflevector(t, t, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
-  t |= __builtin_shufflevector(t, t, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
-  t |= __builtin_shufflevector(t, t, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
-  return t[0] == 0;
+XH_INLINE bool is_zero(vint a) { return simd_detail::fold_lanes(a.v, simd_detail::lane_or) == 0; }
+// The least of the 16 lanes.
+XH_INLINE int32_t lane_min(vint a) {
+  return simd_detail::fold_lanes(a.v, [](simd_detail::v16i x, simd_detail::v16i y) { return y < x ? y : x; });
 }
 
 // Each lane's offset inside its 4x4 block (lane = 4*y + x).

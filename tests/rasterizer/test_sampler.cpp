@@ -25,6 +25,20 @@ Texture r32f_row(std::initializer_list<float> v) {
 
 float sample_r(const Sampler2D& s, float u, float v = 0.5f, float lod = 0.0f) { return sample_lod(s, u, v, lod).r; }
 
+// The lane tests' random numbers: an LCG, and floats uniform in [lo, hi) from its top bits.
+struct Lcg {
+  uint32_t seed;
+  uint32_t next() { return seed = seed * 1664525u + 1013904223u; }
+  float uniform(float lo, float hi) { return lo + (hi - lo) * float(next() >> 8) / float(1 << 24); }
+  // An RGBA8 texture of random texels (one draw per texel, rows bottom up).
+  Texture rgba8(int w, int h) {
+    Texture t(Format::rgba8, w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) t.texels<uint32_t>()[size_t(y) * t.pitch() + x] = next();
+    return t;
+  }
+};
+
 TEST(Sampler, BilinearWeightsBetweenKnownTexels) {
   const MipTexture tex(r32f_row({0.0f, 1.0f, 4.0f, 10.0f}), false);
   Sampler2D s{&tex, {}};
@@ -244,41 +258,33 @@ TEST(Sampler, FragmentStageChoosesLevelOneAtTwoToOne) {
 // random coordinates (also far outside [0, 1], NaN and infinite) and derivatives (also
 // zero, so magnification, and huge), with bias and level clamps.
 TEST(Sampler, LanesMatchTheReference) {
-  uint32_t seed = 12345;
-  auto next = [&] {
-    seed = seed * 1664525u + 1013904223u;
-    return seed;
-  };
-  auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * float(next() >> 8) / float(1 << 24); };
+  Lcg rng{12345};
   std::vector<std::pair<int, int>> sizes = {{64, 64}, {256, 32}, {1, 8}, {48, 40}};  // the last: not a power of two
   for (auto [tw, th] : sizes) {
-    Texture base(Format::rgba8, tw, th);
-    for (int y = 0; y < th; ++y)
-      for (int x = 0; x < tw; ++x) base.texels<uint32_t>()[size_t(y) * base.pitch() + x] = next();
-    const MipTexture tex(base, true);
+    const MipTexture tex(rng.rgba8(tw, th), true);
     for (int variant = 0; variant < 12; ++variant) {
       Sampler2D sm{&tex, {}};
       sm.state.wrap_s = variant % 3 == 0 ? Wrap::repeat : variant % 3 == 1 ? Wrap::clamp_to_edge : Wrap::mirrored_repeat;
       sm.state.wrap_t = variant % 2 ? Wrap::repeat : Wrap::clamp_to_edge;
       sm.state.mip_filter = variant % 4 == 0 ? MipFilter::none : variant % 4 == 3 ? MipFilter::nearest : MipFilter::linear;
       if (variant >= 6) {
-        sm.state.lod_bias = uniform(-2.0f, 2.0f);
-        sm.state.min_lod = uniform(-1.0f, 1.0f);
-        sm.state.max_lod = uniform(1.0f, 5.0f);
+        sm.state.lod_bias = rng.uniform(-2.0f, 2.0f);
+        sm.state.min_lod = rng.uniform(-1.0f, 1.0f);
+        sm.state.max_lod = rng.uniform(1.0f, 5.0f);
       }
       for (int round = 0; round < 64; ++round) {
         tvec2<vfloat> uv, dx, dy;
         vfloat lod;
         for (int i = 0; i < kLanes; ++i) {
           const float scale = round % 4 == 0 ? 1e3f : 2.0f;
-          uv.x.set(i, uniform(-scale, scale));
-          uv.y.set(i, uniform(-scale, scale));
-          const float k = std::ldexp(1.0f, int(next() % 14) - 12);  // derivatives 2^-12 .. 2^1
-          dx.x.set(i, uniform(-k, k));
-          dx.y.set(i, uniform(-k, k));
-          dy.x.set(i, round % 7 == 0 ? 0.0f : uniform(-k, k));
-          dy.y.set(i, round % 7 == 0 ? 0.0f : uniform(-k, k));
-          lod.set(i, uniform(-3.0f, 12.0f));
+          uv.x.set(i, rng.uniform(-scale, scale));
+          uv.y.set(i, rng.uniform(-scale, scale));
+          const float k = std::ldexp(1.0f, int(rng.next() % 14) - 12);  // derivatives 2^-12 .. 2^1
+          dx.x.set(i, rng.uniform(-k, k));
+          dx.y.set(i, rng.uniform(-k, k));
+          dy.x.set(i, round % 7 == 0 ? 0.0f : rng.uniform(-k, k));
+          dy.y.set(i, round % 7 == 0 ? 0.0f : rng.uniform(-k, k));
+          lod.set(i, rng.uniform(-3.0f, 12.0f));
         }
         if (round == 5) {
           uv.x.set(0, std::nanf(""));
@@ -310,19 +316,8 @@ TEST(Sampler, LanesMatchTheReference) {
 // reference's bits, alone and through the two-sampler texture() (whose samplers share
 // footprints, or not: a texture of another size).
 TEST(Sampler, CoherentBlocksMatchTheReference) {
-  uint32_t seed = 777;
-  auto next = [&] {
-    seed = seed * 1664525u + 1013904223u;
-    return seed;
-  };
-  auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * float(next() >> 8) / float(1 << 24); };
-  auto random_mip = [&](int w, int h) {
-    Texture base(Format::rgba8, w, h);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) base.texels<uint32_t>()[size_t(y) * base.pitch() + x] = next();
-    return MipTexture(base, true);
-  };
-  const MipTexture a = random_mip(64, 64), b = random_mip(64, 64), other = random_mip(128, 32);
+  Lcg rng{777};
+  const MipTexture a(rng.rgba8(64, 64), true), b(rng.rgba8(64, 64), true), other(rng.rgba8(128, 32), true);
   int fitted = 0, blocks = 0;
   for (int variant = 0; variant < 4; ++variant) {
     SamplerState st;
@@ -334,11 +329,11 @@ TEST(Sampler, CoherentBlocksMatchTheReference) {
     ASSERT_FALSE(sampler_detail::same_footprints(sa, so));
     for (int round = 0; round < 400; ++round) {
       // Texels per pixel 1/8 .. 16 (log-uniform), a rotation and a stretch.
-      const float scale = std::exp2(uniform(-3.0f, 4.0f)) / 64.0f, angle = uniform(0.0f, 6.2831853f);
-      const float stretch = round % 3 == 0 ? uniform(1.0f, 3.0f) : 1.0f;
+      const float scale = std::exp2(rng.uniform(-3.0f, 4.0f)) / 64.0f, angle = rng.uniform(0.0f, 6.2831853f);
+      const float stretch = round % 3 == 0 ? rng.uniform(1.0f, 3.0f) : 1.0f;
       const tvec2<float> du(scale * std::cos(angle), scale * std::sin(angle));
       const tvec2<float> dv(-scale * stretch * std::sin(angle), scale * stretch * std::cos(angle));
-      const tvec2<float> origin(uniform(-2.0f, 2.0f), uniform(-2.0f, 2.0f));
+      const tvec2<float> origin(rng.uniform(-2.0f, 2.0f), rng.uniform(-2.0f, 2.0f));
       tvec2<vfloat> uv, dx(vfloat(du.x), vfloat(du.y)), dy(vfloat(dv.x), vfloat(dv.y));
       for (int i = 0; i < kLanes; ++i) {
         const float px = float(i & 3), py = float(i >> 2);
