@@ -31,7 +31,9 @@ struct Framebuffer {
 // Counters of one draw, summed over tiles (every tile adds its own; totals do not
 // depend on the thread count).
 struct RasterCounters {
-  uint64_t blocks = 0;              // 4x4 blocks with coverage
+  uint64_t blocks = 0;              // groups of 16 lanes shaded: 4x4 blocks with coverage, or
+                                    // (fast path, sampling programs) batches of quads from
+                                    // partly covered blocks
   uint64_t fragments = 0;           // covered samples that reached the fragment stage
   uint64_t early_depth_rejects = 0;  // samples rejected before shading
   uint64_t helpers = 0;             // helper invocations: uncovered lanes of shaded 2x2 quads
@@ -111,6 +113,100 @@ XH_INLINE void store_block(uint32_t* p, int pitch, vint v, uint32_t cov) {
   store_rows(reinterpret_cast<int32_t*>(p), pitch, v.v);
 }
 
+// Where the 16 lanes of a shaded group lie (shade_block): a 4x4 block, lane 4 * row +
+// column, or a QuadBatch.
+struct BlockPlace {
+  static constexpr bool batch = false;
+  int bx, by;  // lower-left pixel
+  XH_INLINE vfloat fx() const { return vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX); }
+  XH_INLINE vfloat fy() const { return vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY); }
+  XH_INLINE uint32_t area(const SetupParams& sp) const { return area_lanes(sp, bx, by); }
+  // Offset of lane i's texel in an image of row pitch `pitch`.
+  XH_INLINE size_t texel(int i, int pitch) const {
+    return static_cast<size_t>(by + (i >> 2)) * pitch + static_cast<size_t>(bx + (i & 3));
+  }
+  template <class E> XH_INLINE auto load(const E* img, int pitch) const {
+    return load_block(img + static_cast<size_t>(by) * pitch + bx, pitch);
+  }
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov) const {
+    store_block(img + static_cast<size_t>(by) * pitch + bx, pitch, v, cov);
+  }
+};
+
+// Up to four 2x2 quads of one triangle, from blocks it covers only in part (an edge's
+// blocks, or all of a small triangle's), shaded as one group instead of a mostly idle
+// block each: slot s holds its quad in the lanes quad s of a block would (lanes
+// 2 (s & 1) + 8 (s >> 1) + {0, 1, 4, 5}), so quad_swap and the fine derivatives see the
+// same neighbours. A triangle's quads never overlap, and a batch is shaded before the
+// next triangle's first block, so every pixel still sees its fragments in order; every
+// lane gets the inputs it would in its block, so the same bits.
+struct QuadBatch {
+  static constexpr bool batch = true;
+  int qx[4] = {}, qy[4] = {};  // lower-left pixel of slot s's quad; unused slots repeat slot 0
+  int n = 0;                   // slots in use
+  XH_INLINE static int first_lane(int s) { return 2 * (s & 1) + 8 * (s >> 1); }
+  XH_INLINE simd_detail::v16i per_lane(const int (&v)[4]) const {
+    const simd_detail::v16i four = {v[0], v[1], v[2], v[3]};
+    const simd_detail::v16i slot = {0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3};
+    return __builtin_shuffle(four, slot);
+  }
+  XH_INLINE vfloat fx() const {
+    const simd_detail::v16i dx = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
+    return to_float(vint(per_lane(qx) + dx)) + vfloat(0.5f);
+  }
+  XH_INLINE vfloat fy() const {
+    const simd_detail::v16i dy = {0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1};
+    return to_float(vint(per_lane(qy) + dy)) + vfloat(0.5f);
+  }
+  XH_INLINE uint32_t area(const SetupParams& sp) const {
+    uint32_t m = 0;
+    for (int s = 0; s < n; ++s) {
+      const uint32_t q = rect_mask(qx[s], qy[s], sp.area_x0, sp.area_y0, sp.area_x1, sp.area_y1) & 0x33u;
+      m |= q << first_lane(s);
+    }
+    return m;
+  }
+  XH_INLINE size_t texel(int i, int pitch) const {
+    const int s = (i >> 1 & 1) | (i >> 2 & 2);
+    return static_cast<size_t>(qy[s] + (i >> 2 & 1)) * pitch + static_cast<size_t>(qx[s] + (i & 1));
+  }
+  // Rows of two texels, two per slot, joined as a block's rows would be (load_rows).
+  template <class E> XH_INLINE auto load(const E* img, int pitch) const {
+    typedef E v2 __attribute__((vector_size(8)));
+    typedef E v4 __attribute__((vector_size(16)));
+    typedef E v8 __attribute__((vector_size(32)));
+    v2 r[4][2];
+    for (int s = 0; s < 4; ++s)
+      for (int j = 0; j < 2; ++j) std::memcpy(&r[s][j], img + static_cast<size_t>(qy[s] + j) * pitch + qx[s], 8);
+    const v4 a = __builtin_shufflevector(r[0][0], r[1][0], 0, 1, 2, 3), b = __builtin_shufflevector(r[0][1], r[1][1], 0, 1, 2, 3);
+    const v4 c = __builtin_shufflevector(r[2][0], r[3][0], 0, 1, 2, 3), d = __builtin_shufflevector(r[2][1], r[3][1], 0, 1, 2, 3);
+    const v8 lo = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7), hi = __builtin_shufflevector(c, d, 0, 1, 2, 3, 4, 5, 6, 7);
+    if constexpr (std::is_same_v<E, float>) {
+      return vfloat(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+    } else {
+      typedef int32_t i8 __attribute__((vector_size(32)));
+      return vint(__builtin_shufflevector(reinterpret_cast<const i8&>(lo), reinterpret_cast<const i8&>(hi), 0, 1, 2, 3, 4,
+                                          5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+    }
+  }
+  // Unused slots are not written: they alias slot 0's texels.
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov) const {
+    if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load(img, pitch));
+    typedef std::remove_reference_t<decltype(v.v[0])> L;
+    typedef L v2 __attribute__((vector_size(8)));
+    // Each block row's two halves: slot s's row j is half s & 1 of row 2 (s >> 1) + j.
+    const v2 h[8] = {__builtin_shufflevector(v.v, v.v, 0, 1),   __builtin_shufflevector(v.v, v.v, 2, 3),
+                     __builtin_shufflevector(v.v, v.v, 4, 5),   __builtin_shufflevector(v.v, v.v, 6, 7),
+                     __builtin_shufflevector(v.v, v.v, 8, 9),   __builtin_shufflevector(v.v, v.v, 10, 11),
+                     __builtin_shufflevector(v.v, v.v, 12, 13), __builtin_shufflevector(v.v, v.v, 14, 15)};
+    for (int s = 0; s < n; ++s) {
+      const int r = 2 * (s >> 1), half = s & 1;
+      std::memcpy(img + static_cast<size_t>(qy[s]) * pitch + qx[s], &h[2 * r + half], 8);
+      std::memcpy(img + static_cast<size_t>(qy[s] + 1) * pitch + qx[s], &h[2 * (r + 1) + half], 8);
+    }
+  }
+};
+
 // GL 4.5 §17.3.6 depth comparison: "passes if the incoming value <op> stored".
 XH_INLINE vmask depth_compare(CompareFunc f, vfloat z, vfloat d) {
   switch (f) {
@@ -174,12 +270,11 @@ XH_INLINE vfloat saturate(vfloat c) {  // NaN -> 0, as float_to_unorm8
 XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate(c) * 255.0f + 0.5f); }
 
 // Output merge of colour output j into one attachment for the covered lanes `cov`.
-template <int N>
+template <int N, class Place>
 XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
-                           const FragmentOutputs<vfloat, N>& out, int bx, int by, uint32_t cov) {
+                           const FragmentOutputs<vfloat, N>& out, const Place& place, uint32_t cov) {
   const BlendState& bs = job.state->blend[j];
   const ColorMask& cm = job.state->color_mask[j];
-  const size_t base = static_cast<size_t>(by) * tex.pitch() + bx;
   const int pitch = tex.pitch();
   switch (tex.format()) {
     case Format::rgba8:
@@ -187,8 +282,8 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       // sRGB targets blend in linear space: the destination is decoded, the result
       // encoded (GL 4.5 §17.3.8-9), lane by lane with the scalar conversions.
       const bool srgb = tex.format() == Format::srgb8_alpha8;
-      uint32_t* p = tex.texels<uint32_t>() + base;
-      const vint dst = load_block(p, pitch);
+      uint32_t* p = tex.texels<uint32_t>();
+      const vint dst = place.load(p, pitch);
       tvec4<vfloat> src = out.color[j];
       if (bs.enable) {
         // Fixed-point targets: source, destination and factors are clamped to [0, 1].
@@ -217,21 +312,21 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       if (wm != 0xFFFFFFFFu) {
         packed = (packed & vint(static_cast<int32_t>(wm))) | (dst & vint(static_cast<int32_t>(~wm)));
       }
-      store_block(p, pitch, packed, cov);
+      place.store(p, pitch, packed, cov);
       break;
     }
     case Format::rgba32f: {
-      float* p = tex.texels<float>() + base * 4;
+      float* p = tex.texels<float>();
       tvec4<vfloat> d;
       for (int i = 0; i < 16; ++i) {
-        const float* t = p + ((i >> 2) * pitch + (i & 3)) * 4;
+        const float* t = p + place.texel(i, pitch) * 4;
         d.x.set(i, t[0]); d.y.set(i, t[1]); d.z.set(i, t[2]); d.w.set(i, t[3]);
       }
       const tvec4<vfloat> s = bs.enable ? blend(bs, job.state->blend_color, out.color[j], d)
                                         : out.color[j];
       for (int i = 0; i < 16; ++i) {
         if (!(cov >> i & 1u)) continue;
-        float* t = p + ((i >> 2) * pitch + (i & 3)) * 4;
+        float* t = p + place.texel(i, pitch) * 4;
         if (cm.r) t[0] = s.x[i];
         if (cm.g) t[1] = s.y[i];
         if (cm.b) t[2] = s.z[i];
@@ -241,19 +336,19 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
     }
     case Format::r32f: {
       if (!cm.r) break;
-      float* p = tex.texels<float>() + base;
+      float* p = tex.texels<float>();
       vfloat s = out.color[j].x;
       if (bs.enable) {
-        const vfloat d = load_block(p, pitch);
+        const vfloat d = place.load(p, pitch);
         // Missing channels read as (g, b, a) = (0, 0, 1), as GL's texture swizzle of R formats.
         s = blend(bs, job.state->blend_color, out.color[j], tvec4<vfloat>(d, 0.0f, 0.0f, 1.0f)).x;
       }
-      store_block(p, pitch, s, cov);
+      place.store(p, pitch, s, cov);
       break;
     }
     case Format::r32ui: {
       // Integer targets are never blended (GL 4.5 §17.3.8).
-      if (cm.r) store_block(tex.texels<uint32_t>() + base, pitch, out.ucolor[j], cov);
+      if (cm.r) place.store(tex.texels<uint32_t>(), pitch, out.ucolor[j], cov);
       break;
     }
     case Format::depth32f: break;  // refused as a colour attachment by the Renderer
@@ -267,11 +362,12 @@ struct TriVaryings {
   float f0[K > 0 ? K : 1], d1[K > 0 ? K : 1], d2[K > 0 ? K : 1];
 };
 
-// Shades one 4x4 block of triangle t with coverage `cov` (bit i = lane i).
-template <class P, bool Scalar>
+// Shades one group of 16 lanes of triangle t at `place` (a 4x4 block or a QuadBatch)
+// with coverage `cov` (bit i = lane i).
+template <class P, bool Scalar, class Place>
 XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& t,
-                           const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx,
-                           int by, uint32_t cov, RasterCounters& counters) {
+                           const TriVaryings<float_count<fragment_in<P>::template type>()>& tv,
+                           const Place& place, uint32_t cov, RasterCounters& counters) {
   using V = fragment_varyings_t<P, vfloat>;
   using Vs = fragment_varyings_t<P, float>;
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -279,8 +375,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   constexpr bool early = !program_discards<P>() && !program_writes_depth<P>();
   const DrawState& st = *job.state;
 
-  const vfloat fx = vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX);
-  const vfloat fy = vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY);
+  const vfloat fx = place.fx(), fy = place.fy();
   const vfloat dx = fx - t.ox, dy = fy - t.oy;
   // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
   vfloat z = vfloat(t.z[0]) + vfloat(t.z[1]) * dx + vfloat(t.z[2]) * dy;
@@ -290,23 +385,25 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   int dpitch = 0;
   if (job.depth_test) {
     dpitch = job.fb.depth->pitch();
-    depth = job.fb.depth->texels<float>() + static_cast<size_t>(by) * dpitch + bx;
+    depth = job.fb.depth->texels<float>();
   }
   // Tracing (trace.h) sees the block at every exit: what was covered, shaded, kept, written.
   // Only the reference path has the hooks (a traced draw takes it: the same bytes), so the
   // fast path pays nothing for them.
-  constexpr bool Traced = Scalar;
+  constexpr bool Traced = Scalar && !Place::batch;
   const bool traced = Traced && job.trace;
   BlockTrace bt;
   vfloat trace_depth(0.0f), trace_tested(0.0f);
   uint32_t helpers = 0;  // of the shaded lanes, inside the render area
   if (traced) {
     bt.tri = &t;
-    bt.bx = bx;
-    bt.by = by;
+    if constexpr (!Place::batch) {
+      bt.bx = place.bx;
+      bt.by = place.by;
+    }
     bt.rasterized = cov;
     bt.depth_tested = job.depth_test;
-    if (job.depth_test) trace_depth = load_block(depth, dpitch);
+    if (job.depth_test) trace_depth = place.load(depth, dpitch);
     trace_tested = z;
   }
   auto trace = [&](uint32_t shaded, uint32_t kept, uint32_t written, const float* vary, const float* colors) {
@@ -327,7 +424,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     if (job.depth_test) {
       // Early depth test: the fragment stage can neither discard nor change depth, so
       // testing first gives the same result and skips hidden fragments.
-      const vfloat d = load_block(depth, dpitch);
+      const vfloat d = place.load(depth, dpitch);
       const uint32_t pass = depth_compare(st.depth_func, z, d).bits() & cov;
       counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
       cov = pass;
@@ -335,12 +432,12 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
         if (traced) trace(0, 0, 0, nullptr, nullptr);
         return;
       }
-      if (st.depth_write) store_block(depth, dpitch, z, cov);
+      if (st.depth_write) place.store(depth, dpitch, z, cov);
     }
   }
   counters.blocks += 1;
   counters.fragments += __builtin_popcount(cov);
-  helpers = helper_lanes(cov) & area_lanes(*job.sp, bx, by);
+  helpers = helper_lanes(cov) & place.area(*job.sp);
   counters.helpers += __builtin_popcount(helpers);
   const uint32_t shaded = cov;
 
@@ -443,7 +540,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   if constexpr (!early) {
     if (job.depth_test) {
       const vfloat zf = program_writes_depth<P>() ? saturate(out.gl_FragDepth) : z;
-      const vfloat d = load_block(depth, dpitch);
+      const vfloat d = place.load(depth, dpitch);
       cov &= depth_compare(st.depth_func, zf, d).bits();
       counters.late_depth_rejects += __builtin_popcount(kept & ~cov);
       if (traced) trace_tested = zf;
@@ -451,12 +548,12 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
         if (traced) trace(shaded, kept, 0, trace_vary, trace_colors);
         return;
       }
-      if (st.depth_write) store_block(depth, dpitch, zf, cov);
+      if (st.depth_write) place.store(depth, dpitch, zf, cov);
     }
   }
   counters.written += __builtin_popcount(cov);
   for (int j = 0; j < N; ++j) {
-    if (Texture* tex = job.fb.color[j]) merge_color<N>(job, j, *tex, out, bx, by, cov);
+    if (Texture* tex = job.fb.color[j]) merge_color<N>(job, j, *tex, out, place, cov);
   }
   if (traced) trace(shaded, kept, cov, trace_vary, trace_colors);
 }
@@ -523,7 +620,43 @@ XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int y0, int y
   }
 }
 
+// Lines, points and quad batches shade through one out-of-line copy of shade_block per
+// ISA (the triangle loop keeps its own inlined copy for whole blocks): compile time and
+// code size stay bounded while every copy is still compiled for its instruction set.
+// (Inlining the batch's copy too made toon's tile function 2.4 times larger, spilling
+// and slower than before batching.)
+template <class P, bool Scalar, class Place>
+__attribute__((noinline)) XH_FLATTEN void shade_block_generic(
+    const RasterJob& job, const P& prog, const SetupTri& t,
+    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
+    RasterCounters& counters) {
+  shade_block<P, Scalar>(job, prog, t, tv, place, cov, counters);
+}
+template <class P, bool Scalar, class Place>
+__attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
+    const RasterJob& job, const P& prog, const SetupTri& t,
+    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
+    RasterCounters& counters) {
+  shade_block<P, Scalar>(job, prog, t, tv, place, cov, counters);
+}
+template <class P, bool Scalar, bool Wide, class Place>
+XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
+                                    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv,
+                                    const Place& place, uint32_t cov, RasterCounters& counters) {
+  if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, place, cov, counters);
+  else shade_block_generic<P, Scalar>(job, prog, t, tv, place, cov, counters);
+}
+
+// Which programs shade the quads of partly covered blocks in batches: those whose fragment
+// stage samples textures (it takes derivatives), where a lane is expensive enough for a
+// batch's scattered depth and colour accesses (two 8-byte rows per quad) to pay. For the
+// cheap surface shaders they did not: the batches cut the groups shaded by 18-37% (the
+// 1M and 6k tori, the teapot at 512x512) but toon on the 1M torus went from 60-68 to
+// 70-72 ms, while hatching gained 7-15%. The reference path shades whole blocks.
 template <class P, bool Scalar>
+inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
+
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
                                RasterCounters& counters) {
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -545,6 +678,10 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   }
   const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
   const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
+  // The fast path of a sampling program gathers the quads of blocks the triangle covers
+  // only in part, four at a time (kBatchQuads).
+  [[maybe_unused]] QuadBatch batch;
+  [[maybe_unused]] uint32_t batch_cov = 0;
   for (int by = y0 & ~3; by <= y1; by += 4) {
     if constexpr (is_post_pass<P>) prefetch_rows(job, x0, x1, by + 4, std::min(by + 7, y1));
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
@@ -576,34 +713,38 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
         }
       }
       if (cov && partial) cov &= vmask(inside).bits();
-      if (cov) shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+      if (!cov) continue;
+      if constexpr (kBatchQuads<P, Scalar>) {
+        // Bit q: quad q has coverage (lanes QuadBatch::first_lane(q) + {0, 1, 4, 5}).
+        const uint32_t c = cov | cov >> 1 | cov >> 4 | cov >> 5;
+        const uint32_t quads = (c & 1u) | (c >> 1 & 2u) | (c >> 6 & 4u) | (c >> 7 & 8u);
+        if (quads != 0xFu) {
+          for (uint32_t m = quads; m; m &= m - 1) {
+            const int q = __builtin_ctz(m), slot = batch.n++;
+            batch.qx[slot] = bx + 2 * (q & 1);
+            batch.qy[slot] = by + 2 * (q >> 1);
+            batch_cov |= (cov >> QuadBatch::first_lane(q) & 0x33u) << QuadBatch::first_lane(slot);
+            if (batch.n == 4) {
+              shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch_cov, counters);
+              batch.n = 0;
+              batch_cov = 0;
+            }
+          }
+          continue;
+        }
+      }
+      shade_block<P, Scalar>(job, prog, t, tv, BlockPlace{bx, by}, cov, counters);
     }
   }
-}
-
-// Lines and points shade through one out-of-line copy of shade_block per ISA (the
-// triangle loop keeps its own inlined copy): compile time and code size stay bounded
-// while every copy is still compiled for its instruction set.
-template <class P, bool Scalar>
-__attribute__((noinline)) XH_FLATTEN void shade_block_generic(
-    const RasterJob& job, const P& prog, const SetupTri& t,
-    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
-    RasterCounters& counters) {
-  shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
-}
-template <class P, bool Scalar>
-__attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
-    const RasterJob& job, const P& prog, const SetupTri& t,
-    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx, int by, uint32_t cov,
-    RasterCounters& counters) {
-  shade_block<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
-}
-template <class P, bool Scalar, bool Wide>
-XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
-                                    const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, int bx,
-                                    int by, uint32_t cov, RasterCounters& counters) {
-  if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
-  else shade_block_generic<P, Scalar>(job, prog, t, tv, bx, by, cov, counters);
+  if constexpr (kBatchQuads<P, Scalar>) {
+    if (batch.n > 0) {
+      for (int slot = batch.n; slot < 4; ++slot) {
+        batch.qx[slot] = batch.qx[0];
+        batch.qy[slot] = batch.qy[0];
+      }
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch_cov, counters);
+    }
+  }
 }
 
 // A point: every pixel of its box (setup.h).
@@ -617,7 +758,7 @@ XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri&
   const TriVaryings<K> tv = make_varyings<P>(job, t);
   for (int by = y0 & ~3; by <= y1; by += 4) {
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
-      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, bx, by, rect_mask(bx, by, x0, y0, x1, y1), counters);
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, BlockPlace{bx, by}, rect_mask(bx, by, x0, y0, x1, y1), counters);
     }
   }
 }
@@ -682,7 +823,7 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
         }
       }
       if (!cov) continue;
-      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, xm ? ub : vb, xm ? vb : ub, cov, counters);
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, BlockPlace{xm ? ub : vb, xm ? vb : ub}, cov, counters);
     }
   }
 }
@@ -702,7 +843,7 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
     for (uint32_t index : chunk.bins[tile]) {
       const SetupTri& t = chunk.tris[index];
       switch (t.kind) {
-        case PrimKind::triangle: raster_triangle<P, Scalar>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::triangle: raster_triangle<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
         case PrimKind::line: raster_line<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
         case PrimKind::point: raster_point<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
       }

@@ -132,7 +132,7 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
   const size_t prims = list.count;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
   const size_t per_chunk =
-      std::max<size_t>(1024, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
+      std::max<size_t>(256, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
   num_chunks_ = (prims + per_chunk - 1) / per_chunk;
   if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
   // Project every vertex the draw shades, once.

@@ -42,12 +42,13 @@ struct DrawStats {
   uint64_t geometry_vertices_ignored = 0;  // emitted beyond max_vertices
   uint64_t primitives_out = 0;             // after the geometry stage (= primitives_in without)
   // Clipping and culling (setup.h): primitives dropped whole by clipping, cut into pieces
-  // by it, culled by facing, and with no area or no pixel centre in the render area.
+  // by it, culled by facing, and with no area or no pixel centre to cover in the render
+  // area (setup.h: exact for small boxes, by the box otherwise).
   uint64_t primitives_clipped_away = 0;
   uint64_t primitives_clipped = 0;
   uint64_t primitives_culled = 0;
   uint64_t primitives_empty = 0;
-  uint64_t primitives_setup = 0;  // records after clipping, culling and empty-box rejection
+  uint64_t primitives_setup = 0;  // records after clipping, culling and empty rejection
   uint64_t blocks = 0;
   uint64_t fragments = 0;            // fragment stage invocations for covered samples
   uint64_t helper_fragments = 0;     // helper lanes of the covered 2x2 quads (raster.h)

@@ -10,6 +10,7 @@ namespace xh {
 namespace {
 
 constexpr int kPlanes = 6;  // near, far, x-min, x-max, y-min, y-max
+constexpr int kSmallBox = 16;  // pixel centres: setup_piece tests boxes this small itself
 constexpr int kMaxPolygon = 3 + kPlanes;
 
 struct Clip {  // a clip-space position, in double from here on
@@ -79,8 +80,12 @@ struct Source {
   uint32_t prim_id;
 };
 
-// Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped).
-void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src,
+// Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped). `source()`
+// gives the original triangle; it is asked for only once the piece is known to cover a
+// pixel centre, so that culled and empty triangles (more than half of a dense mesh's)
+// never read their clip-space vertices.
+template <class GetSource>
+void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
                  const SetupParams& sp, Chunk& chunk) {
   const WinVertex a = pa;
   WinVertex b = pb, c = pc;
@@ -128,6 +133,26 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src,
     const bool top_left = dy < 0 || (dy == 0 && dx < 0);
     if (!top_left) t.C[k] -= 1;
   }
+  // A small piece whose box holds a few pixel centres may still cover none of them (the
+  // 1M-triangle torus at 1080p: a third of the triangles that survive culling). Those
+  // centres are tested here, exactly as the tile does (raster.h), and a piece that covers
+  // none is dropped before its planes are computed, stored, binned and walked.
+  if (int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox) {
+    bool covers = false;
+    for (int y = t.y0; y <= t.y1 && !covers; ++y) {
+      const int64_t sy = int64_t(y) * kSubpixels + half;
+      for (int x = t.x0; x <= t.x1 && !covers; ++x) {
+        const int64_t sx = int64_t(x) * kSubpixels + half;
+        covers = t.A[0] * sx + t.B[0] * sy + t.C[0] >= 0 && t.A[1] * sx + t.B[1] * sy + t.C[1] >= 0 &&
+                 t.A[2] * sx + t.B[2] * sy + t.C[2] >= 0;
+      }
+    }
+    if (!covers) {
+      ++chunk.counters.empty;
+      return;
+    }
+  }
+  const Source& src = source();
 
   // Interpolation planes, relative to the centre of pixel (x0, y0): rows of the inverse
   // of M = [h0 h1 h2], h_i = (hx_i - ox w_i, hy_i - oy w_i, w_i), are the planes of
@@ -300,25 +325,33 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   }
 
   const int stride = sp.stride;
-  const Clip p[3] = {to_clip(pt + size_t(r0) * stride), to_clip(pt + size_t(r1) * stride),
-                     to_clip(pt + size_t(r2) * stride)};
-  Source src;
   const uint32_t refs[3] = {r0, r1, r2};
-  for (int i = 0; i < 3; ++i) {
-    // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
-    src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p[i].w + sp.vp_w * 0.5 * p[i].x;
-    src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p[i].w + sp.vp_h * 0.5 * p[i].y;
-    src.w[i] = p[i].w;
-    src.z[i] = p[i].z;
-    src.v[i] = refs[i];
-  }
-  src.prim_id = prim_id;
+  auto make_source = [&](const Clip (&p)[3]) {
+    Source src;
+    for (int i = 0; i < 3; ++i) {
+      // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
+      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p[i].w + sp.vp_w * 0.5 * p[i].x;
+      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p[i].w + sp.vp_h * 0.5 * p[i].y;
+      src.w[i] = p[i].w;
+      src.z[i] = p[i].z;
+      src.v[i] = refs[i];
+    }
+    src.prim_id = prim_id;
+    return src;
+  };
+  auto clip_of = [&](uint32_t r) { return to_clip(pt + size_t(r) * stride); };
 
   if ((c0 | c1 | c2) == 0) {
-    setup_piece(win[r0], win[r1], win[r2], src, sp, chunk);
+    Source src;
+    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& {
+      const Clip p[3] = {clip_of(r0), clip_of(r1), clip_of(r2)};
+      return src = make_source(p);
+    }, sp, chunk);
     return;
   }
 
+  const Clip p[3] = {clip_of(r0), clip_of(r1), clip_of(r2)};
+  const Source src = make_source(p);
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
   // Only positions are clipped: attributes come from the planes of the whole triangle.
   Clip buf[2][kMaxPolygon];
@@ -353,7 +386,9 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   }
   ++chunk.counters.clipped;
   // The clipped polygon is convex: a fan from its first vertex.
-  for (int i = 1; i + 1 < n; ++i) setup_piece(w[0], w[i], w[i + 1], src, sp, chunk);
+  for (int i = 1; i + 1 < n; ++i) {
+    setup_piece(w[0], w[i], w[i + 1], [&]() -> const Source& { return src; }, sp, chunk);
+  }
 }
 
 

@@ -76,17 +76,21 @@ struct SetupTri {
   int32_t lx = 0, ly = 0, ldx = 0, ldy = 0, lwidth = 1;
 };
 
-// Per chunk of primitives: its setup output and its bins. Reused from frame to frame
-// (vectors keep their capacity: no allocation per frame once warm).
 // What setup dropped, per chunk (the Renderer sums them into DrawStats).
 struct SetupCounters {
   uint64_t clipped_away = 0;  // primitives wholly outside the view volume, or with a non-finite position
   uint64_t clipped = 0;       // primitives cut by a clip plane and kept in pieces
   uint64_t culled = 0;        // triangles (or pieces) culled by their facing (glCullFace)
-  uint64_t empty = 0;         // no area, or no pixel centre inside the render area
+  uint64_t empty = 0;         // no area, or no pixel centre of the render area inside its box,
+                              // or (boxes of up to 16 centres, tested exactly) inside itself
 };
 
-struct Chunk {
+// Per chunk of primitives: its setup output and its bins. Reused from frame to frame
+// (vectors keep their capacity: no allocation per frame once warm). Each chunk on its own
+// cache lines: two workers set up neighbouring chunks at once, and every
+// triangle writes its chunk's counters and the end of its record vector (sharing a line,
+// 2 threads set up the 6k torus no faster than 1).
+struct alignas(64) Chunk {
   std::vector<SetupTri> tris;
   SetupCounters counters;
   std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order

@@ -445,6 +445,31 @@ TEST(Filters, EveryFilterIsDeterministicAcrossThreads) {
   }
 }
 
+// Hatching samples textures, so its fast path shades the quads of partly covered blocks in
+// batches (raster.h QuadBatch): it shades fewer groups of 16 lanes than the reference
+// path's blocks, with the same bytes, on a teapot small enough that most blocks are
+// edge blocks. (A batch that took a lane's inputs from the wrong quad, or wrote a slot to
+// the wrong pixels, changes the bytes.)
+TEST(Filters, QuadBatchesShadeFewerGroupsWithTheSameBytes) {
+  const Mesh m = make_teapot(6);
+  FrameScene s;
+  s.mesh = &m;
+  s.camera = orbit_camera(m, 4.0f / 3.0f);
+  uint64_t hash[2] = {}, blocks[2] = {};
+  for (int path = 0; path < 2; ++path) {
+    Renderer r(2);
+    if (path == 1) r.set_shading_path(ShadingPath::scalar);
+    FilterChain c = chain_for("hatching");
+    FrameStats st;
+    hash[path] = fnv1a(render_frame(r, s, c, 160, 120, &st));
+    for (const FrameStats::Pass& p : st.pass_stats) blocks[path] += p.draw.blocks;
+  }
+  EXPECT_EQ(hash[0], hash[1]);
+  EXPECT_GT(blocks[1], 0u);
+  EXPECT_LT(blocks[0] * 10, blocks[1] * 9) << "no quads were batched: " << blocks[0] << " groups against "
+                                           << blocks[1] << " blocks";
+}
+
 // A FrameCache hands back targets holding the last frame's texels: every chain, in turn
 // through one cache (twice round, at two sizes), gives the bytes of a fresh frame.
 TEST(Filters, CachedBuffersGiveTheSameBytesAsFreshOnes) {
