@@ -72,9 +72,11 @@ XH_INLINE uint32_t area_lanes(const SetupParams& sp, int bx, int by) {
 // Helper lanes (GLSL 4.50 §7.1 gl_HelperInvocation): the fragment stage runs on whole 2x2
 // quads so that derivatives exist; a quad with any covered lane runs its uncovered ones
 // too, as helpers whose results are thrown away.
+// The 2x2 quads of a block with any lane in `cov`: each quad's lanes folded onto its
+// lower-left lane (bit 0, 2, 8 or 10).
+XH_INLINE uint32_t covered_quads(uint32_t cov) { return (cov | cov >> 1 | cov >> 4 | cov >> 5) & 0x0505u; }
 XH_INLINE uint32_t helper_lanes(uint32_t cov) {
-  // Each quad's lanes folded onto its lower-left lane (bits 0, 2, 8, 10), then spread back.
-  const uint32_t any = (cov | cov >> 1 | cov >> 4 | cov >> 5) & 0x0505u;
+  const uint32_t any = covered_quads(cov);  // spread back over each quad's four lanes
   return (any | any << 1 | any << 4 | any << 5) & ~cov;
 }
 
@@ -144,7 +146,28 @@ struct QuadBatch {
   static constexpr bool batch = true;
   int qx[4] = {}, qy[4] = {};  // lower-left pixel of slot s's quad; unused slots repeat slot 0
   int n = 0;                   // slots in use
+  uint32_t covered = 0;        // coverage of the slots, in their lanes
   XH_INLINE static int first_lane(int s) { return 2 * (s & 1) + 8 * (s >> 1); }
+  // Adds the quad whose lower-left lane is `lane` (covered_quads) of the block at
+  // (bx, by) with coverage block_cov; true when the batch is full.
+  XH_INLINE bool add(int bx, int by, int lane, uint32_t block_cov) {
+    qx[n] = bx + (lane & 3);
+    qy[n] = by + (lane >> 2);
+    covered |= (block_cov >> lane & 0x33u) << first_lane(n);
+    return ++n == 4;
+  }
+  // Before shading a batch that is not full: unused slots alias slot 0, so that their
+  // loads stay inside the image (store never writes them).
+  XH_INLINE void pad() {
+    for (int s = n; s < 4; ++s) {
+      qx[s] = qx[0];
+      qy[s] = qy[0];
+    }
+  }
+  XH_INLINE void clear() {
+    n = 0;
+    covered = 0;
+  }
   XH_INLINE simd_detail::v16i per_lane(const int (&v)[4]) const {
     const simd_detail::v16i four = {v[0], v[1], v[2], v[3]};
     const simd_detail::v16i slot = {0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3};
@@ -681,17 +704,15 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
   // only in part, four at a time (kBatchQuads).
   [[maybe_unused]] QuadBatch batch;
-  [[maybe_unused]] uint32_t batch_cov = 0;
   for (int by = y0 & ~3; by <= y1; by += 4) {
     if constexpr (is_post_pass<P>) prefetch_rows(job, x0, x1, by + 4, std::min(by + 7, y1));
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
-      const int64_t sx = int64_t(bx) * kSubpixels + kSubpixels / 2;
-      const int64_t sy = int64_t(by) * kSubpixels + kSubpixels / 2;
+      const int64_t sx = pixel_centre(bx), sy = pixel_centre(by);
       uint32_t cov = rect_mask(bx, by, x0, y0, x1, y1);
       simd_detail::v16i inside = simd_detail::v16i{} - 1;
       bool partial = false;
       for (int k = 0; k < 3; ++k) {
-        const int64_t e = int64_t(t.A[k]) * sx + int64_t(t.B[k]) * sy + t.C[k];
+        const int64_t e = edge_at(t, k, sx, sy);
         if (e + hi[k] < 0) { cov = 0; break; }  // whole block outside this edge
         if (e + lo[k] >= 0) continue;          // whole block inside this edge
         partial = true;
@@ -715,19 +736,12 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       if (cov && partial) cov &= vmask(inside).bits();
       if (!cov) continue;
       if constexpr (kBatchQuads<P, Scalar>) {
-        // Bit q: quad q has coverage (lanes QuadBatch::first_lane(q) + {0, 1, 4, 5}).
-        const uint32_t c = cov | cov >> 1 | cov >> 4 | cov >> 5;
-        const uint32_t quads = (c & 1u) | (c >> 1 & 2u) | (c >> 6 & 4u) | (c >> 7 & 8u);
-        if (quads != 0xFu) {
+        const uint32_t quads = covered_quads(cov);
+        if (quads != 0x0505u) {
           for (uint32_t m = quads; m; m &= m - 1) {
-            const int q = __builtin_ctz(m), slot = batch.n++;
-            batch.qx[slot] = bx + 2 * (q & 1);
-            batch.qy[slot] = by + 2 * (q >> 1);
-            batch_cov |= (cov >> QuadBatch::first_lane(q) & 0x33u) << QuadBatch::first_lane(slot);
-            if (batch.n == 4) {
-              shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch_cov, counters);
-              batch.n = 0;
-              batch_cov = 0;
+            if (batch.add(bx, by, __builtin_ctz(m), cov)) {
+              shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
+              batch.clear();
             }
           }
           continue;
@@ -738,11 +752,8 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   }
   if constexpr (kBatchQuads<P, Scalar>) {
     if (batch.n > 0) {
-      for (int slot = batch.n; slot < 4; ++slot) {
-        batch.qx[slot] = batch.qx[0];
-        batch.qy[slot] = batch.qy[0];
-      }
-      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch_cov, counters);
+      batch.pad();
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
     }
   }
 }

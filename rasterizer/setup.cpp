@@ -140,11 +140,9 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
   if (int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox) {
     bool covers = false;
     for (int y = t.y0; y <= t.y1 && !covers; ++y) {
-      const int64_t sy = int64_t(y) * kSubpixels + half;
       for (int x = t.x0; x <= t.x1 && !covers; ++x) {
-        const int64_t sx = int64_t(x) * kSubpixels + half;
-        covers = t.A[0] * sx + t.B[0] * sy + t.C[0] >= 0 && t.A[1] * sx + t.B[1] * sy + t.C[1] >= 0 &&
-                 t.A[2] * sx + t.B[2] * sy + t.C[2] >= 0;
+        const int64_t sx = pixel_centre(x), sy = pixel_centre(y);
+        covers = edge_at(t, 0, sx, sy) >= 0 && edge_at(t, 1, sx, sy) >= 0 && edge_at(t, 2, sx, sy) >= 0;
       }
     }
     if (!covers) {
@@ -230,15 +228,15 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
       if (!one_tile) {
         // Skip tiles the triangle's bounding box touches but the triangle does not: an
         // edge whose best sample of the tile is still outside rejects the tile.
-        const int64_t sx0 = int64_t(std::max(tx * kTileSize, t.x0)) * kSubpixels + half;
-        const int64_t sx1 = int64_t(std::min(tx * kTileSize + kTileSize - 1, t.x1)) * kSubpixels + half;
-        const int64_t sy0 = int64_t(std::max(ty * kTileSize, t.y0)) * kSubpixels + half;
-        const int64_t sy1 = int64_t(std::min(ty * kTileSize + kTileSize - 1, t.y1)) * kSubpixels + half;
+        const int64_t sx0 = pixel_centre(std::max(tx * kTileSize, t.x0));
+        const int64_t sx1 = pixel_centre(std::min(tx * kTileSize + kTileSize - 1, t.x1));
+        const int64_t sy0 = pixel_centre(std::max(ty * kTileSize, t.y0));
+        const int64_t sy1 = pixel_centre(std::min(ty * kTileSize + kTileSize - 1, t.y1));
         bool outside = false;
         for (int k = 0; k < 3 && !outside; ++k) {
           const int64_t ex = t.A[k] > 0 ? sx1 : sx0;
           const int64_t ey = t.B[k] > 0 ? sy1 : sy0;
-          outside = t.A[k] * ex + t.B[k] * ey + t.C[k] < 0;
+          outside = edge_at(t, k, ex, ey) < 0;
         }
         if (outside) continue;
       }
@@ -326,32 +324,30 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
 
   const int stride = sp.stride;
   const uint32_t refs[3] = {r0, r1, r2};
-  auto make_source = [&](const Clip (&p)[3]) {
+  auto clip_of = [&](uint32_t r) { return to_clip(pt + size_t(r) * stride); };
+  auto make_source = [&] {
     Source src;
     for (int i = 0; i < 3; ++i) {
+      const Clip p = clip_of(refs[i]);
       // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
-      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p[i].w + sp.vp_w * 0.5 * p[i].x;
-      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p[i].w + sp.vp_h * 0.5 * p[i].y;
-      src.w[i] = p[i].w;
-      src.z[i] = p[i].z;
+      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p.w + sp.vp_w * 0.5 * p.x;
+      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p.w + sp.vp_h * 0.5 * p.y;
+      src.w[i] = p.w;
+      src.z[i] = p.z;
       src.v[i] = refs[i];
     }
     src.prim_id = prim_id;
     return src;
   };
-  auto clip_of = [&](uint32_t r) { return to_clip(pt + size_t(r) * stride); };
 
   if ((c0 | c1 | c2) == 0) {
     Source src;
-    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& {
-      const Clip p[3] = {clip_of(r0), clip_of(r1), clip_of(r2)};
-      return src = make_source(p);
-    }, sp, chunk);
+    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src = make_source(); }, sp, chunk);
     return;
   }
 
   const Clip p[3] = {clip_of(r0), clip_of(r1), clip_of(r2)};
-  const Source src = make_source(p);
+  const Source src = make_source();
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
   // Only positions are clipped: attributes come from the planes of the whole triangle.
   Clip buf[2][kMaxPolygon];

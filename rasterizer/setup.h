@@ -76,6 +76,14 @@ struct SetupTri {
   int32_t lx = 0, ly = 0, ldx = 0, ldy = 0, lwidth = 1;
 };
 
+// The sub-pixel coordinate of the centre of pixel column or row p.
+inline int64_t pixel_centre(int64_t p) { return p * kSubpixels + kSubpixels / 2; }
+// Edge function k of a triangle at the sub-pixel point (sx, sy): the point is inside the
+// edge iff the value is >= 0 (setup, binning and the tiles all decide with this one).
+inline int64_t edge_at(const SetupTri& t, int k, int64_t sx, int64_t sy) {
+  return int64_t(t.A[k]) * sx + int64_t(t.B[k]) * sy + t.C[k];
+}
+
 // What setup dropped, per chunk (the Renderer sums them into DrawStats).
 struct SetupCounters {
   uint64_t clipped_away = 0;  // primitives wholly outside the view volume, or with a non-finite position
@@ -87,9 +95,9 @@ struct SetupCounters {
 
 // Per chunk of primitives: its setup output and its bins. Reused from frame to frame
 // (vectors keep their capacity: no allocation per frame once warm). Each chunk on its own
-// cache lines: two workers set up neighbouring chunks at once, and every
-// triangle writes its chunk's counters and the end of its record vector (sharing a line,
-// 2 threads set up the 6k torus no faster than 1).
+// cache lines: two workers set up neighbouring chunks at once, and every triangle writes
+// its chunk's counters and the end of its record vector, which would otherwise share a
+// line with the next chunk's.
 struct alignas(64) Chunk {
   std::vector<SetupTri> tris;
   SetupCounters counters;
