@@ -82,14 +82,15 @@ struct PixelationUpscale {
     out.color[0] = texelFetch<T>(means, block(pixel_index(gl.gl_FragCoord.x)), block(pixel_index(gl.gl_FragCoord.y)), 0);
   }
 
-  // p / pixelSize for p >= 0 (GLSL's integer division): a float estimate, then one
-  // correction each way, so a reciprocal rounded down cannot put p in the wrong block.
+  // p / pixelSize for 0 <= p < kMaxTextureSize (GLSL's integer division of a pixel
+  // index) without an integer division: q = trunc((p + 0.5) * fl(1 / n)). The exact
+  // (p + 0.5) / n has floor(p / n) as its integer part and lies at least 0.5 / n >= 2^-7
+  // from every integer; the two roundings (of 1 / n, and of the product, each within
+  // 2^-24 relative) move it by at most 2^14 * 2^-23 = 2^-9. So truncation lands on
+  // floor(p / n) for every p and pixelSize (Pixelation.BlockIsTheIntegerDivision checks
+  // them all).
   template <class I> XH_INLINE I block(I p) const {
-    const I n(pixelSize);
-    I q = pixel_index(to_float(p) * (1.0f / float(pixelSize)));
-    q = select(n * (q + I(1)) < p + I(1), q + I(1), q);
-    q = select(p < n * q, q - I(1), q);
-    return q;
+    return to_int((to_float(p) + 0.5f) * (1.0f / float(pixelSize)));
   }
 };
 

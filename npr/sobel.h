@@ -71,33 +71,37 @@ struct Sobel {
   XH_INLINE static void edges(const Sampler2D& src, const int_t<T>& x, const int_t<T>& y, bool w_only, tvec4<T>& h,
                               tvec4<T>& v, tvec4<T>& centre) {
     if constexpr (!std::is_same_v<T, float>) {
-      tvec4<T> w[3];
-      if (texelWindow3x3(src, x, y, 0, w)) {
-        // Per channel, with window rows in pairs (texelWindow3x3): output rows 0-1 and 2-3
-        // of the block come from window rows 0-3 and 2-5.
-        auto kernels = [](const vfloat r0, const vfloat r1, const vfloat r2, vfloat& hc, vfloat& vc, vfloat& cc) {
-          // Rows 1-2 and 3-4: the middle rows of each output pair's neighbourhoods.
-          const vfloat r12 = shift_lanes<8>(r0, r1), r34 = shift_lanes<8>(r1, r2);
-          // Column sums, bottom + 2 middle + top: n[2] + (2.0*n[5]) + n[8] at each column.
-          const vfloat c01 = r0 + (r12 * 2.0f) + r1, c23 = r1 + (r34 * 2.0f) + r2;
-          // Row sums, left + 2 middle + right: n[0] + (2.0*n[1]) + n[2] at each row.
-          auto row_sum = [](const vfloat r) { return r + (shift_lanes<1>(r, r) * 2.0f) + shift_lanes<2>(r, r); };
-          const vfloat s0 = row_sum(r0), s1 = row_sum(r1), s2 = row_sum(r2);
-          // Output lane 4 * row + col from the pair (row / 2), window column col (+1, +2).
-          hc = permute2(c01, c23, kWindowCol2) - permute2(c01, c23, kWindowCol0);
-          vc = permute2(s0 - s1, s1 - s2, kWindowCol0);
-          cc = permute2(r12, r34, kWindowCol1);
-        };
+      // Per channel, with window rows in pairs (texelWindow3x3): output rows 0-1 and 2-3
+      // of the block come from window rows 0-3 and 2-5.
+      auto kernels = [](const vfloat (&r)[3], vfloat& hc, vfloat& vc, vfloat& cc) {
+        // Rows 1-2 and 3-4: the middle rows of each output pair's neighbourhoods.
+        const vfloat r12 = shift_lanes<8>(r[0], r[1]), r34 = shift_lanes<8>(r[1], r[2]);
+        // Column sums, bottom + 2 middle + top: n[2] + (2.0*n[5]) + n[8] at each column.
+        const vfloat c01 = r[0] + (r12 * 2.0f) + r[1], c23 = r[1] + (r34 * 2.0f) + r[2];
+        // Row sums, left + 2 middle + right: n[0] + (2.0*n[1]) + n[2] at each row.
+        auto row_sum = [](const vfloat q) { return q + (shift_lanes<1>(q, q) * 2.0f) + shift_lanes<2>(q, q); };
+        const vfloat s0 = row_sum(r[0]), s1 = row_sum(r[1]), s2 = row_sum(r[2]);
+        // Output lane 4 * row + col from the pair (row / 2), window column col (+1, +2).
+        hc = permute2(c01, c23, kWindowCol2) - permute2(c01, c23, kWindowCol0);
+        vc = permute2(s0 - s1, s1 - s2, kWindowCol0);
+        cc = permute2(r12, r34, kWindowCol1);
+      };
+      auto from_window = [&](const auto& win) {
         h = v = centre = tvec4<T>(T(0.0f));
+        vfloat r[3];
         if (w_only) {
-          kernels(w[0].w, w[1].w, w[2].w, h.w, v.w, centre.w);
+          win.rows(3, r);
+          kernels(r, h.w, v.w, centre.w);
         } else {
-          kernels(w[0].x, w[1].x, w[2].x, h.x, v.x, centre.x);
-          kernels(w[0].y, w[1].y, w[2].y, h.y, v.y, centre.y);
-          kernels(w[0].z, w[1].z, w[2].z, h.z, v.z, centre.z);
+          win.rows(0, r);
+          kernels(r, h.x, v.x, centre.x);
+          win.rows(1, r);
+          kernels(r, h.y, v.y, centre.y);
+          win.rows(2, r);
+          kernels(r, h.z, v.z, centre.z);
         }
-        return;
-      }
+      };
+      if (texelWindow3x3(src, x, y, 0, from_window)) return;
     }
     tvec4<T> n[9];
     texelFetch3x3(src, x, y, 0, n);

@@ -58,6 +58,7 @@ struct RasterJob {
 
 // Lanes of a block whose pixel lies in [x0, x1] x [y0, y1].
 XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
+  if (bx >= x0 && by >= y0 && bx + 3 <= x1 && by + 3 <= y1) return 0xFFFFu;  // most blocks
   uint32_t cols = 0, m = 0;
   for (int i = 0; i < 4; ++i) cols |= (bx + i >= x0 && bx + i <= x1 ? 1u : 0u) << i;
   for (int j = 0; j < 4; ++j) m |= (by + j >= y0 && by + j <= y1 ? cols : 0u) << (4 * j);
@@ -65,7 +66,6 @@ XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
 }
 // Lanes of a block inside the render area (only blocks on its border lose any).
 XH_INLINE uint32_t area_lanes(const SetupParams& sp, int bx, int by) {
-  if (bx >= sp.area_x0 && by >= sp.area_y0 && bx + 3 <= sp.area_x1 && by + 3 <= sp.area_y1) return 0xFFFFu;
   return rect_mask(bx, by, sp.area_x0, sp.area_y0, sp.area_x1, sp.area_y1);
 }
 
@@ -699,6 +699,19 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
     hi[k] = std::max<int64_t>(ax, 0) + std::max<int64_t>(by3, 0);
     narrow = narrow && hi[k] - lo[k] < (int64_t(1) << 30);
   }
+  // Whether every pixel centre of the rectangle [x0, x1] x [y0, y1] is inside the triangle:
+  // each edge function is linear, so its least value over the rectangle is at the corner
+  // where A x and B y are least. Then its blocks need no edge test (a post pass's triangle covers
+  // every tile, and a large triangle most of its inner tiles). Only for rectangles of
+  // more than one block: a dense mesh's triangles are smaller than that.
+  bool all_inside = false;
+  if (x1 - x0 >= 4 && y1 - y0 >= 4) {
+    all_inside = true;
+    for (int k = 0; k < 3; ++k) {
+      const int64_t sx = pixel_centre(t.A[k] >= 0 ? x0 : x1), sy = pixel_centre(t.B[k] >= 0 ? y0 : y1);
+      all_inside = all_inside && edge_at(t, k, sx, sy) >= 0;
+    }
+  }
   const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
   const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
@@ -711,7 +724,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       uint32_t cov = rect_mask(bx, by, x0, y0, x1, y1);
       simd_detail::v16i inside = simd_detail::v16i{} - 1;
       bool partial = false;
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < 3 && !all_inside; ++k) {
         const int64_t e = edge_at(t, k, sx, sy);
         if (e + hi[k] < 0) { cov = 0; break; }  // whole block outside this edge
         if (e + lo[k] >= 0) continue;          // whole block inside this edge

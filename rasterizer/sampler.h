@@ -447,13 +447,20 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
     if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
       const Texture& t = s.texture->level(lod);
       if (sampler_detail::block_readable(t.format())) {
+        // Lanes 0 and 15 first: a block's are 3 texels apart each way, a window's at most
+        // 3, so most other fetches (pixelation's block means: lanes 9 texels apart) go on
+        // without testing all 16 lanes once for each case.
         const int x0 = lane(x, 0), y0 = lane(y, 0);
-        if (x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() && sampler_detail::is_block(x, y, x0, y0)) {
+        const int dx = lane(x, kLanes - 1) - x0, dy = lane(y, kLanes - 1) - y0;
+        if (dx == 3 && dy == 3 && x0 >= 0 && y0 >= 0 && x0 + 3 < t.width() && y0 + 3 < t.height() &&
+            sampler_detail::is_block(x, y, x0, y0)) {
           return sampler_detail::fetch_block(t, ptrdiff_t(y0) * t.pitch() + x0);
         }
         ptrdiff_t at;
         vint idx;
-        if (sampler_detail::in_window(t, x, y, at, idx)) return sampler_detail::fetch_window(t, at, idx);
+        if (dx >= -3 && dx <= 3 && dy >= -3 && dy <= 3 && sampler_detail::in_window(t, x, y, at, idx)) {
+          return sampler_detail::fetch_window(t, at, idx);
+        }
       }
     }
     return texel_fetch_lanes(s.texture, x, y, lod);
@@ -499,11 +506,29 @@ XH_INLINE void texelFetch3x3(const Sampler2D& s, const int_t<T>& x, const int_t<
 // The 6x6 texels that the 3x3 neighbourhoods of a 4x4 block of texels read, each read
 // once: for 16 lanes that are the block with lower-left corner (x0, y0), the texels from
 // (x0 - 1, y0 - 1) at texelFetch3x3's clamp-to-edge coordinates, as three vectors of
-// two window rows: w[k] holds window row 2k in lanes 0-7 and row 2k + 1 in lanes 8-15,
-// columns x0 - 1 ... x0 + 6 (columns 6 and 7 are read but lie outside the
-// neighbourhoods). Each texel has texelFetch's value, bit for bit. False (w untouched)
-// when the lanes are not such a block; a kernel then reads texelFetch3x3.
-XH_INLINE bool texelWindow3x3(const Sampler2D& s, const vint& x, const vint& y, int lod, tvec4<vfloat> w[3]) {
+// two window rows: vector k holds window row 2k in lanes 0-7 and row 2k + 1 in lanes
+// 8-15, columns x0 - 1 ... x0 + 6 (columns 6 and 7 are read but lie outside the
+// neighbourhoods). `use(window)` is called with the window, whose `rows(c, r)` gives
+// channel c (0-3) of the three vectors, each texel with texelFetch's value, bit for bit.
+// An RGBA8 window inside the level stays packed and converts only the channels asked
+// for; other cases fetch every channel. False (use not called) when the lanes are not
+// such a block; a kernel then reads texelFetch3x3.
+namespace sampler_detail {
+struct PackedWindow3x3 {  // RGBA8 texels, inside the level
+  vint p[3];
+  XH_INLINE void rows(int c, vfloat r[3]) const {
+    for (int k = 0; k < 3; ++k) r[k] = unorm8_to_float((p[k] >> (8 * c)) & vint(255));
+  }
+};
+struct Window3x3 {  // any format, at clamped coordinates
+  tvec4<vfloat> w[3];
+  XH_INLINE void rows(int c, vfloat r[3]) const {
+    for (int k = 0; k < 3; ++k) r[k] = c == 0 ? w[k].x : c == 1 ? w[k].y : c == 2 ? w[k].z : w[k].w;
+  }
+};
+}  // namespace sampler_detail
+template <class F>
+XH_INLINE bool texelWindow3x3(const Sampler2D& s, const vint& x, const vint& y, int lod, F&& use) {
   const glm::ivec2 size = textureSize(s, lod);
   if (size.x <= 0) return false;
   const int x0 = lane(x, 0), y0 = lane(y, 0);
@@ -512,13 +537,17 @@ XH_INLINE bool texelWindow3x3(const Sampler2D& s, const vint& x, const vint& y, 
   if (t.format() == Format::rgba8 && x0 >= 1 && y0 >= 1 && x0 + 4 < size.x && y0 + 4 < size.y && x0 + 6 < t.pitch()) {
     // Inside the level: two 8-texel rows (32 bytes each) per vector.
     const int32_t* p = reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + ptrdiff_t(y0 - 1) * t.pitch() + (x0 - 1);
-    for (int k = 0; k < 3; ++k) w[k] = unpack_rgba8(load_row_pair<vint>(p + ptrdiff_t(2 * k) * t.pitch(), t.pitch()));
+    sampler_detail::PackedWindow3x3 win;
+    for (int k = 0; k < 3; ++k) win.p[k] = load_row_pair<vint>(p + ptrdiff_t(2 * k) * t.pitch(), t.pitch());
+    use(win);
     return true;
   }
   const vint col = clamp(vint(x0 - 1) + vint(kWindowX), 0, size.x - 1);
+  sampler_detail::Window3x3 win;
   for (int k = 0; k < 3; ++k) {
-    w[k] = texelFetch<vfloat>(s, col, clamp(vint(y0 - 1 + 2 * k) + vint(kWindowY), 0, size.y - 1), lod);
+    win.w[k] = texelFetch<vfloat>(s, col, clamp(vint(y0 - 1 + 2 * k) + vint(kWindowY), 0, size.y - 1), lod);
   }
+  use(win);
   return true;
 }
 

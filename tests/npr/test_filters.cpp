@@ -15,6 +15,7 @@
 #include "io/gltf.h"
 #include "io/teapot.h"
 #include "npr/frame.h"
+#include "npr/pixelation.h"
 #include "npr/tonal_art_map.h"
 #include "rasterizer/error.h"
 
@@ -134,6 +135,24 @@ TEST(Filters, PixelationBlocksAreTheBlockMean) {
       const glm::vec4 mean = glm::vec4(sum / double(n)), got = b.read(bx, by);
       for (int ch = 0; ch < 4; ++ch) EXPECT_NEAR(got[ch], mean[ch], 0.5f / 255.0f + 1e-6f) << bx << "," << by;
     }
+}
+
+// The upscale's block index (PixelationUpscale::block) is GLSL's integer division of the
+// pixel index by pixelSize for every pixel index a target can have and every pixelSize,
+// on the 16-lane path and the scalar one.
+TEST(Filters, PixelationBlockIsTheIntegerDivision) {
+  PixelationUpscale u;
+  const simd_detail::v16i lanes = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  for (int n = 1; n <= 64; ++n) {
+    u.pixelSize = n;
+    int wrong = 0;
+    for (int p = 0; p < kMaxTextureSize; p += kLanes) {
+      const vint q = u.block(vint(p) + vint(lanes));
+      for (int i = 0; i < kLanes; ++i) wrong += q[i] != (p + i) / n;
+      for (int i = 0; i < kLanes; ++i) wrong += u.block(p + i) != (p + i) / n;
+    }
+    EXPECT_EQ(wrong, 0) << "pixelSize " << n;
+  }
 }
 
 // Sobel: zero on a flat image (the image comes through unchanged, the seed's look is
