@@ -11,6 +11,7 @@
 // blending -> colour write masks.
 #pragma once
 
+#include <algorithm>
 #include <cstring>
 
 #include "rasterizer/program.h"
@@ -56,13 +57,19 @@ struct RasterJob {
   int trace_draw = 0;
 };
 
-// Lanes of a block whose pixel lies in [x0, x1] x [y0, y1].
+// Bits lo * unit ... hi * unit - 1, with lo and hi clamped to 0..4 (none if hi <= lo).
+XH_INLINE uint32_t bit_span(int lo, int hi, int unit) {
+  lo = std::clamp(lo, 0, 4) * unit;
+  hi = std::clamp(hi, 0, 4) * unit;
+  return ((1u << hi) - 1u) & ~((1u << lo) - 1u);
+}
+// Lanes of a block whose pixel lies in [x0, x1] x [y0, y1]: columns x0 - bx ... x1 - bx
+// in every row, rows y0 - by ... y1 - by, as bit ranges. (A loop over the lanes was 6% of
+// rim's tile samples at 512x512: in a dense mesh most blocks a triangle touches straddle
+// its box.)
 XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
   if (bx >= x0 && by >= y0 && bx + 3 <= x1 && by + 3 <= y1) return 0xFFFFu;  // most blocks
-  uint32_t cols = 0, m = 0;
-  for (int i = 0; i < 4; ++i) cols |= (bx + i >= x0 && bx + i <= x1 ? 1u : 0u) << i;
-  for (int j = 0; j < 4; ++j) m |= (by + j >= y0 && by + j <= y1 ? cols : 0u) << (4 * j);
-  return m;
+  return (bit_span(x0 - bx, x1 - bx + 1, 1) * 0x1111u) & bit_span(y0 - by, y1 - by + 1, 4);
 }
 // Lanes of a block inside the render area (only blocks on its border lose any).
 XH_INLINE uint32_t area_lanes(const SetupParams& sp, int bx, int by) {

@@ -30,6 +30,26 @@ void expect_every_pixel_once(const CountTarget& t, const char* what) {
 
 // piglit triangle-rasterization-overdraw: a fan from a random interior point around
 // the window's perimeter, at non-integer steps, covers every pixel exactly once.
+// The block masks of a triangle's box (rect_mask): lane 4 * row + column is set exactly
+// when its pixel lies in the rectangle, for rectangles before, across, inside and after
+// the block on each axis.
+TEST(FillRules, RectMaskHoldsTheLanesInTheRectangle) {
+  const int bx = 8, by = 12;
+  int wrong = 0;
+  for (int x0 = bx - 6; x0 <= bx + 9; ++x0)
+    for (int x1 = x0 - 1; x1 <= bx + 9; ++x1)
+      for (int y0 = by - 6; y0 <= by + 9; ++y0)
+        for (int y1 = y0 - 1; y1 <= by + 9; ++y1) {
+          uint32_t expect = 0;
+          for (int i = 0; i < 16; ++i) {
+            const int x = bx + (i & 3), y = by + (i >> 2);
+            if (x >= x0 && x <= x1 && y >= y0 && y <= y1) expect |= 1u << i;
+          }
+          wrong += rect_mask(bx, by, x0, y0, x1, y1) != expect;
+        }
+  EXPECT_EQ(wrong, 0);
+}
+
 TEST(FillRules, FanAroundTheWindowIsWatertight) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.1, 0.9), step(0.3, 7.7);
