@@ -87,7 +87,7 @@ struct PixelationUpscale {
   // (p + 0.5) / n has floor(p / n) as its integer part and lies at least 0.5 / n >= 2^-7
   // from every integer; the two roundings (of 1 / n, and of the product, each within
   // 2^-24 relative) move it by at most 2^14 * 2^-23 = 2^-9. So truncation lands on
-  // floor(p / n) for every p and pixelSize (Pixelation.BlockIsTheIntegerDivision checks
+  // floor(p / n) for every p and pixelSize (Filters.PixelationBlockIsTheIntegerDivision checks
   // them all).
   template <class I> XH_INLINE I block(I p) const {
     return to_int((to_float(p) + 0.5f) * (1.0f / float(pixelSize)));

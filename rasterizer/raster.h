@@ -71,10 +71,6 @@ XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
   if (bx >= x0 && by >= y0 && bx + 3 <= x1 && by + 3 <= y1) return 0xFFFFu;  // most blocks
   return (bit_span(x0 - bx, x1 - bx + 1, 1) * 0x1111u) & bit_span(y0 - by, y1 - by + 1, 4);
 }
-// Lanes of a block inside the render area (only blocks on its border lose any).
-XH_INLINE uint32_t area_lanes(const SetupParams& sp, int bx, int by) {
-  return rect_mask(bx, by, sp.area_x0, sp.area_y0, sp.area_x1, sp.area_y1);
-}
 
 // Helper lanes (GLSL 4.50 §7.1 gl_HelperInvocation): the fragment stage runs on whole 2x2
 // quads so that derivatives exist; a quad with any covered lane runs its uncovered ones
@@ -129,7 +125,10 @@ struct BlockPlace {
   int bx, by;  // lower-left pixel
   XH_INLINE vfloat fx() const { return vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX); }
   XH_INLINE vfloat fy() const { return vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY); }
-  XH_INLINE uint32_t area(const SetupParams& sp) const { return area_lanes(sp, bx, by); }
+  // Lanes inside the render area (only blocks on its border lose any).
+  XH_INLINE uint32_t area(const SetupParams& sp) const {
+    return rect_mask(bx, by, sp.area_x0, sp.area_y0, sp.area_x1, sp.area_y1);
+  }
   // Offset of lane i's texel in an image of row pitch `pitch`.
   XH_INLINE size_t texel(int i, int pitch) const {
     return static_cast<size_t>(by + (i >> 2)) * pitch + static_cast<size_t>(bx + (i & 3));
@@ -706,19 +705,13 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
     hi[k] = std::max<int64_t>(ax, 0) + std::max<int64_t>(by3, 0);
     narrow = narrow && hi[k] - lo[k] < (int64_t(1) << 30);
   }
-  // Whether every pixel centre of the rectangle [x0, x1] x [y0, y1] is inside the triangle:
-  // each edge function is linear, so its least value over the rectangle is at the corner
-  // where A x and B y are least. Then its blocks need no edge test (a post pass's triangle covers
-  // every tile, and a large triangle most of its inner tiles). Only for rectangles of
-  // more than one block: a dense mesh's triangles are smaller than that.
-  bool all_inside = false;
-  if (x1 - x0 >= 4 && y1 - y0 >= 4) {
-    all_inside = true;
-    for (int k = 0; k < 3; ++k) {
-      const int64_t sx = pixel_centre(t.A[k] >= 0 ? x0 : x1), sy = pixel_centre(t.B[k] >= 0 ? y0 : y1);
-      all_inside = all_inside && edge_at(t, k, sx, sy) >= 0;
-    }
-  }
+  // Whether every pixel centre of the rectangle [x0, x1] x [y0, y1] is inside the
+  // triangle (each edge's least value over it is >= 0). Then its blocks need no edge test:
+  // a post pass's triangle covers every tile, and a large triangle most of its inner
+  // tiles. Only for rectangles of more than one block: a dense mesh's triangles are
+  // smaller than that.
+  bool all_inside = x1 - x0 >= 4 && y1 - y0 >= 4;
+  for (int k = 0; k < 3 && all_inside; ++k) all_inside = edge_min(t, k, x0, y0, x1, y1) >= 0;
   const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
   const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
   // The fast path of a sampling program gathers the quads of blocks the triangle covers

@@ -2,6 +2,7 @@
 #include "rasterizer/setup.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -228,16 +229,10 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
       if (!one_tile) {
         // Skip tiles the triangle's bounding box touches but the triangle does not: an
         // edge whose best sample of the tile is still outside rejects the tile.
-        const int64_t sx0 = pixel_centre(std::max(tx * kTileSize, t.x0));
-        const int64_t sx1 = pixel_centre(std::min(tx * kTileSize + kTileSize - 1, t.x1));
-        const int64_t sy0 = pixel_centre(std::max(ty * kTileSize, t.y0));
-        const int64_t sy1 = pixel_centre(std::min(ty * kTileSize + kTileSize - 1, t.y1));
+        const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
+        const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
         bool outside = false;
-        for (int k = 0; k < 3 && !outside; ++k) {
-          const int64_t ex = t.A[k] > 0 ? sx1 : sx0;
-          const int64_t ey = t.B[k] > 0 ? sy1 : sy0;
-          outside = edge_at(t, k, ex, ey) < 0;
-        }
+        for (int k = 0; k < 3 && !outside; ++k) outside = edge_max(t, k, x0, y0, x1, y1) < 0;
         if (outside) continue;
       }
       chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
@@ -324,16 +319,18 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
 
   const int stride = sp.stride;
   const uint32_t refs[3] = {r0, r1, r2};
-  auto clip_of = [&](uint32_t r) { return to_clip(pt + size_t(r) * stride); };
-  auto make_source = [&] {
+  auto clips = [&] {
+    return std::array<Clip, 3>{to_clip(pt + size_t(r0) * stride), to_clip(pt + size_t(r1) * stride),
+                               to_clip(pt + size_t(r2) * stride)};
+  };
+  auto make_source = [&](const std::array<Clip, 3>& p) {
     Source src;
     for (int i = 0; i < 3; ++i) {
-      const Clip p = clip_of(refs[i]);
       // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
-      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p.w + sp.vp_w * 0.5 * p.x;
-      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p.w + sp.vp_h * 0.5 * p.y;
-      src.w[i] = p.w;
-      src.z[i] = p.z;
+      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p[i].w + sp.vp_w * 0.5 * p[i].x;
+      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p[i].w + sp.vp_h * 0.5 * p[i].y;
+      src.w[i] = p[i].w;
+      src.z[i] = p[i].z;
       src.v[i] = refs[i];
     }
     src.prim_id = prim_id;
@@ -342,12 +339,12 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
 
   if ((c0 | c1 | c2) == 0) {
     Source src;
-    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src = make_source(); }, sp, chunk);
+    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src = make_source(clips()); }, sp, chunk);
     return;
   }
 
-  const Clip p[3] = {clip_of(r0), clip_of(r1), clip_of(r2)};
-  const Source src = make_source();
+  const std::array<Clip, 3> p = clips();
+  const Source src = make_source(p);
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
   // Only positions are clipped: attributes come from the planes of the whole triangle.
   Clip buf[2][kMaxPolygon];

@@ -83,6 +83,14 @@ inline int64_t pixel_centre(int64_t p) { return p * kSubpixels + kSubpixels / 2;
 inline int64_t edge_at(const SetupTri& t, int k, int64_t sx, int64_t sy) {
   return int64_t(t.A[k]) * sx + int64_t(t.B[k]) * sy + t.C[k];
 }
+// The greatest and the least value of edge function k over the pixel centres of the
+// rectangle [x0, x1] x [y0, y1]: the function is linear, so each is at a corner.
+inline int64_t edge_max(const SetupTri& t, int k, int x0, int y0, int x1, int y1) {
+  return edge_at(t, k, pixel_centre(t.A[k] > 0 ? x1 : x0), pixel_centre(t.B[k] > 0 ? y1 : y0));
+}
+inline int64_t edge_min(const SetupTri& t, int k, int x0, int y0, int x1, int y1) {
+  return edge_at(t, k, pixel_centre(t.A[k] > 0 ? x0 : x1), pixel_centre(t.B[k] > 0 ? y0 : y1));
+}
 
 // What setup dropped, per chunk (the Renderer sums them into DrawStats).
 struct SetupCounters {

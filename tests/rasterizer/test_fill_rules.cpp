@@ -28,8 +28,6 @@ void expect_every_pixel_once(const CountTarget& t, const char* what) {
   EXPECT_EQ(twice, 0) << what << ": pixels drawn more than once";
 }
 
-// piglit triangle-rasterization-overdraw: a fan from a random interior point around
-// the window's perimeter, at non-integer steps, covers every pixel exactly once.
 // The block masks of a triangle's box (rect_mask): lane 4 * row + column is set exactly
 // when its pixel lies in the rectangle, for rectangles before, across, inside and after
 // the block on each axis.
@@ -50,6 +48,8 @@ TEST(FillRules, RectMaskHoldsTheLanesInTheRectangle) {
   EXPECT_EQ(wrong, 0);
 }
 
+// piglit triangle-rasterization-overdraw: a fan from a random interior point around
+// the window's perimeter, at non-integer steps, covers every pixel exactly once.
 TEST(FillRules, FanAroundTheWindowIsWatertight) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.1, 0.9), step(0.3, 7.7);
