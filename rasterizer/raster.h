@@ -405,7 +405,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   const DrawState& st = *job.state;
 
   const vfloat fx = place.fx(), fy = place.fy();
-  const vfloat dx = fx - t.ox, dy = fy - t.oy;
+  const vfloat dx = fx - t.ox(), dy = fy - t.oy();
   // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
   vfloat z = vfloat(t.z[0]) + vfloat(t.z[1]) * dx + vfloat(t.z[2]) * dy;
   z = saturate(z);

@@ -108,6 +108,7 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
   const WinVertex* v[3] = {&a, &b, &c};
 
   SetupTri t;
+  t.kind = PrimKind::triangle;
   const int32_t minX = std::min({a.X, b.X, c.X}), maxX = std::max({a.X, b.X, c.X});
   const int32_t minY = std::min({a.Y, b.Y, c.Y}), maxY = std::max({a.Y, b.Y, c.Y});
   // Pixel centres X * 256 + 128 inside the box.
@@ -205,8 +206,6 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
     const double r = zmax > 0.0 ? std::ldexp(1.0, e - 1 - 23) : std::ldexp(1.0, -149);
     zp[0] += m * double(sp.offset_factor) + r * double(sp.offset_units);
   }
-  t.ox = static_cast<float>(ox);
-  t.oy = static_cast<float>(oy);
   for (int k = 0; k < 3; ++k) {
     t.a1[k] = static_cast<float>(pl[1][k]);
     t.a2[k] = static_cast<float>(pl[2][k]);
@@ -547,8 +546,6 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
     t.a2[k] = 0.0f;
     t.z[k] = static_cast<float>(base * z0 + tp[k] * (z1 - z0));
   }
-  t.ox = static_cast<float>(ox);
-  t.oy = static_cast<float>(oy);
   // Window-space weight of B is a1 w_B: exact for an unclipped line.
   t.w1 = static_cast<float>(B.w);
   t.w2 = 0.0f;
@@ -556,10 +553,6 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   t.v[1] = t.v[2] = r1;  // the last vertex provokes
   t.prim_id = prim_id;
   t.front = true;
-  for (int k = 0; k < 3; ++k) {
-    t.A[k] = t.B[k] = 0;  // edge functions are unused for lines
-    t.C[k] = 0;
-  }
 
   // Tiles farther from the line than its half width (plus a pixel) are skipped.
   const int64_t reach = (int64_t(t.lwidth) / 2 + 2) * kSubpixels * std::max(std::abs(t.ldx), std::abs(t.ldy));
@@ -599,15 +592,11 @@ void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t pri
     ++chunk.counters.empty;
     return;
   }
-  t.ox = static_cast<float>(t.x0 + 0.5);
-  t.oy = static_cast<float>(t.y0 + 0.5);
   for (int k = 0; k < 3; ++k) {
     const double base = k == 0 ? 1.0 : 0.0;
     t.q[k] = static_cast<float>(base / P.w);
     t.a1[k] = t.a2[k] = 0.0f;
     t.z[k] = static_cast<float>(base * window_z(P.z / P.w, sp));
-    t.A[k] = t.B[k] = 0;
-    t.C[k] = 0;
   }
   t.w1 = t.w2 = 0.0f;
   t.v[0] = t.v[1] = t.v[2] = r;

@@ -55,13 +55,24 @@ enum class PrimKind : uint8_t { triangle, line, point };
 
 // One triangle (or one piece of a clipped one), line or point ready to rasterize. Edge k
 // of a triangle is opposite corner k of the piece, in counter-clockwise window order.
+// 144 bytes: a dense mesh writes one per covering triangle each frame and the tiles read
+// it back (about 48 MB for the 1M-triangle torus at 1080p), so fields one kind never
+// reads share space with another's.
 struct SetupTri {
-  int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
-  int64_t C[3];        // fill-rule bias folded in: a sample is inside iff E_k >= 0 for all k
+  union {
+    struct {  // triangles; points and lines have none
+      int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
+      int64_t C[3];        // fill-rule bias folded in: a sample is inside iff E_k >= 0 for all k
+    };
+    struct {  // lines: the visible segment's snapped endpoints (sub-pixel units) in drawing
+              // order, its direction, width in whole pixels, and whether it is x-major
+      int32_t lx, ly, ldx, ldy, lwidth;
+      bool xmajor;
+    };
+  };
   int32_t x0, y0, x1, y1;  // pixel-centre bounding box, inclusive, inside the render area
   // Planes p(x, y) = p.o + p.x dx + p.y dy with (dx, dy) measured from the centre of pixel
-  // (x0, y0): small, so float evaluation keeps its precision where the pixels are.
-  float ox, oy;
+  // (x0, y0), ox() and oy() (small, so float evaluation keeps its precision where the pixels are).
   float a1[3], a2[3];  // b_1 / w and b_2 / w of the original triangle's vertices 1 and 2
   float q[3];          // 1/w = a0 + a1 + a2
   float z[3];          // window depth, polygon offset included
@@ -69,12 +80,12 @@ struct SetupTri {
   uint32_t v[3];       // post-transform indices of the original triangle's vertices
   uint32_t prim_id;    // gl_PrimitiveID
   bool front;          // gl_FrontFacing
-  PrimKind kind = PrimKind::triangle;
-  // Lines: the visible segment's snapped endpoints (sub-pixel units) in drawing order,
-  // its direction, width in whole pixels, and whether it is x-major (|dx| >= |dy|).
-  bool xmajor = false;
-  int32_t lx = 0, ly = 0, ldx = 0, ldy = 0, lwidth = 1;
+  PrimKind kind;
+  // The planes' origin: exact in float (|x0|, |y0| <= 2^15).
+  float ox() const { return static_cast<float>(x0) + 0.5f; }
+  float oy() const { return static_cast<float>(y0) + 0.5f; }
 };
+static_assert(sizeof(SetupTri) == 144);
 
 // The sub-pixel coordinate of the centre of pixel column or row p.
 inline int64_t pixel_centre(int64_t p) { return p * kSubpixels + kSubpixels / 2; }
