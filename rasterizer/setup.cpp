@@ -157,7 +157,7 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
   // Interpolation planes, relative to the centre of pixel (x0, y0): rows of the inverse
   // of M = [h0 h1 h2], h_i = (hx_i - ox w_i, hy_i - oy w_i, w_i), are the planes of
   // a_i = b_i / w over (dx, dy, 1).
-  const double ox = t.x0 + 0.5, oy = t.y0 + 0.5;
+  const double ox = t.ox(), oy = t.oy();
   double h[3][3];
   for (int i = 0; i < 3; ++i) {
     h[i][0] = src.hx[i] - ox * src.w[i];
@@ -532,7 +532,7 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
 
   // Planes of t' along the visible segment (eq. 14.2), then of 1/w, of s / w (so that
   // s = a1 / q is B's perspective-correct weight, eq. 14.3) and of window depth.
-  const double ox = t.x0 + 0.5, oy = t.y0 + 0.5;
+  const double ox = t.ox(), oy = t.oy();
   const double px = W0.X / double(kSubpixels), py = W0.Y / double(kSubpixels);
   const double ex = t.ldx / double(kSubpixels), ey = t.ldy / double(kSubpixels);
   const double l2 = ex * ex + ey * ey;

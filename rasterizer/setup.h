@@ -72,7 +72,8 @@ struct SetupTri {
   };
   int32_t x0, y0, x1, y1;  // pixel-centre bounding box, inclusive, inside the render area
   // Planes p(x, y) = p.o + p.x dx + p.y dy with (dx, dy) measured from the centre of pixel
-  // (x0, y0), ox() and oy() (small, so float evaluation keeps its precision where the pixels are).
+  // (x0, y0), ox() and oy(): small, so float evaluation keeps its precision where the
+  // pixels are.
   float a1[3], a2[3];  // b_1 / w and b_2 / w of the original triangle's vertices 1 and 2
   float q[3];          // 1/w = a0 + a1 + a2
   float z[3];          // window depth, polygon offset included
@@ -81,7 +82,8 @@ struct SetupTri {
   uint32_t prim_id;    // gl_PrimitiveID
   bool front;          // gl_FrontFacing
   PrimKind kind;
-  // The planes' origin: exact in float (|x0|, |y0| <= 2^15).
+  // The planes' origin, the centre of pixel (x0, y0): exact in float (|x0|, |y0| <= 2^15),
+  // so setup's double plane arithmetic and the tiles' float one start from the same point.
   float ox() const { return static_cast<float>(x0) + 0.5f; }
   float oy() const { return static_cast<float>(y0) + 0.5f; }
 };
