@@ -393,7 +393,7 @@ struct TriVaryings {
 
 // Shades one group of 16 lanes of triangle t at `place` (a 4x4 block or a QuadBatch)
 // with coverage `cov` (bit i = lane i).
-template <class P, bool Scalar, class Place>
+template <class P, bool Scalar, bool Wide, class Place>
 XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& t,
                            const TriVaryings<float_count<fragment_in<P>::template type>()>& tv,
                            const Place& place, uint32_t cov, RasterCounters& counters) {
@@ -454,7 +454,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
       // Early depth test: the fragment stage can neither discard nor change depth, so
       // testing first gives the same result and skips hidden fragments.
       const vfloat d = place.load(depth, dpitch);
-      const uint32_t pass = depth_compare(st.depth_func, z, d).bits() & cov;
+      const uint32_t pass = lane_bits<Wide>(depth_compare(st.depth_func, z, d)) & cov;
       counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
       cov = pass;
       if (!cov) {
@@ -515,7 +515,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   out.gl_FragDepth = z;
   if constexpr (!Scalar) {
     prog.fragment(vary, gl, out);
-    if constexpr (program_discards<P>()) cov &= ~out.discarded.bits();
+    if constexpr (program_discards<P>()) cov &= ~lane_bits<Wide>(out.discarded);
   } else {
     // Reference path: the same inputs, one covered lane at a time through fragment<float>.
     for (int i = 0; i < 16; ++i) {
@@ -570,7 +570,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     if (job.depth_test) {
       const vfloat zf = program_writes_depth<P>() ? saturate(out.gl_FragDepth) : z;
       const vfloat d = place.load(depth, dpitch);
-      cov &= depth_compare(st.depth_func, zf, d).bits();
+      cov &= lane_bits<Wide>(depth_compare(st.depth_func, zf, d));
       counters.late_depth_rejects += __builtin_popcount(kept & ~cov);
       if (traced) trace_tested = zf;
       if (!cov) {
@@ -659,14 +659,14 @@ __attribute__((noinline)) XH_FLATTEN void shade_block_generic(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
     RasterCounters& counters) {
-  shade_block<P, Scalar>(job, prog, t, tv, place, cov, counters);
+  shade_block<P, Scalar, false>(job, prog, t, tv, place, cov, counters);
 }
 template <class P, bool Scalar, class Place>
 __attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
     RasterCounters& counters) {
-  shade_block<P, Scalar>(job, prog, t, tv, place, cov, counters);
+  shade_block<P, Scalar, true>(job, prog, t, tv, place, cov, counters);
 }
 template <class P, bool Scalar, bool Wide, class Place>
 XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
@@ -712,8 +712,15 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   // smaller than that.
   bool all_inside = x1 - x0 >= 4 && y1 - y0 >= 4;
   for (int k = 0; k < 3 && all_inside; ++k) all_inside = edge_min(t, k, x0, y0, x1, y1) >= 0;
-  const simd_detail::v16i lane_x = __builtin_convertvector(kLaneX, simd_detail::v16i) * kSubpixels;
-  const simd_detail::v16i lane_y = __builtin_convertvector(kLaneY, simd_detail::v16i) * kSubpixels;
+  // Each lane's offset from the block's corner in each edge function, once per triangle
+  // (in narrow triangles, where they fit 32 bits) instead of two multiplies per block.
+  simd_detail::v16i step[3] = {};
+  if (narrow) {
+    using simd_detail::v16i;
+    const v16i lane_x = __builtin_convertvector(kLaneX, v16i) * kSubpixels;
+    const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
+    for (int k = 0; k < 3; ++k) step[k] = lane_x * t.A[k] + lane_y * t.B[k];
+  }
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
   // only in part, four at a time (kBatchQuads).
   [[maybe_unused]] QuadBatch batch;
@@ -731,8 +738,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
         partial = true;
         if (narrow) {
           // Here -hi <= e < -lo, so e and every lane's value fit 32 bits.
-          const simd_detail::v16i ev = simd_detail::v16i{} + static_cast<int32_t>(e) +
-                                       lane_x * t.A[k] + lane_y * t.B[k];
+          const simd_detail::v16i ev = vint(static_cast<int32_t>(e)).v + step[k];
           const simd_detail::v16i ok = ev >= 0;
           inside = inside & ok;
         } else {
@@ -746,7 +752,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
           inside = inside & mm.m;
         }
       }
-      if (cov && partial) cov &= vmask(inside).bits();
+      if (cov && partial) cov &= lane_bits<Wide>(vmask(inside));
       if (!cov) continue;
       if constexpr (kBatchQuads<P, Scalar>) {
         const uint32_t quads = covered_quads(cov);
@@ -760,7 +766,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
           continue;
         }
       }
-      shade_block<P, Scalar>(job, prog, t, tv, BlockPlace{bx, by}, cov, counters);
+      shade_block<P, Scalar, Wide>(job, prog, t, tv, BlockPlace{bx, by}, cov, counters);
     }
   }
   if constexpr (kBatchQuads<P, Scalar>) {

@@ -19,6 +19,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include <immintrin.h>
+
 namespace xh {
 
 inline constexpr int kLanes = 16;
@@ -165,6 +167,25 @@ XH_INLINE vmask operator||(vmask a, vmask b) { return vmask(a.plain() | b.plain(
 XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(a.plain() & b.plain()); }
 XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(a.plain() | b.plain()); }
 XH_INLINE vmask operator!(vmask a) { return vmask(~a.plain()); }
+// The lanes of m as bits (vmask::bits), in code that knows at compile time whether it is
+// compiled for AVX-512 (Wide: the tile loops' and vertex stage's second copies). There a
+// mask is one vptestmd into a k register and one kmovw, where the portable OR fold is
+// nine dependent shuffles and ORs: the fold of each block's coverage and early depth
+// test was 9-11% of the diffuse tile function's samples (6k torus, 1080p).
+// bits_avx512 carries the target itself and is not always_inline: GCC inlines an
+// always_inline callee into each caller before that caller is flattened into the AVX-512
+// loop, and refuses a target mismatch there; `flatten` inlines it into the loops. It takes
+// m by reference so that a call (XH_SANITIZE builds do not flatten) passes no zmm value.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline uint32_t bits_avx512(
+    const vmask& m) {
+  const __m512i x = reinterpret_cast<__m512i>(m.m);
+  return _mm512_test_epi32_mask(x, x);
+}
+template <bool Wide> XH_INLINE uint32_t lane_bits(const vmask& m) {
+  if constexpr (Wide) return bits_avx512(m);
+  else return m.bits();
+}
+
 XH_INLINE bool any(vmask a) { return a.bits() != 0; }
 XH_INLINE bool all(vmask a) { return a.bits() == 0xFFFFu; }
 XH_INLINE bool any(bool a) { return a; }
