@@ -13,6 +13,7 @@ ThreadPool::ThreadPool(int threads) {
   }
   if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   size_ = threads;
+  spans_ = std::vector<Span>(static_cast<size_t>(size_));
   threads_.reserve(size_ - 1);
   for (int i = 1; i < size_; ++i) threads_.emplace_back([this, i] { worker_main(i); });
 }
@@ -27,21 +28,40 @@ ThreadPool::~ThreadPool() {
   for (auto& t : threads_) t.join();
 }
 
-void ThreadPool::drain(int worker) {
+bool ThreadPool::claim(Span& s, bool from_back, size_t& item) {
+  uint64_t r = s.range.load(std::memory_order_relaxed);
   for (;;) {
-    const size_t i = next_.fetch_add(1, std::memory_order_relaxed);
-    if (i >= count_) break;
-    fn_(ctx_, i, worker);
+    const uint64_t front = r & 0xFFFFFFFFu, back = r >> 32;
+    if (front >= back) return false;
+    const uint64_t next = from_back ? (back - 1) << 32 | front : back << 32 | (front + 1);
+    if (s.range.compare_exchange_weak(r, next, std::memory_order_relaxed)) {
+      item = from_back ? back - 1 : front;
+      return true;
+    }
+  }
+}
+
+void ThreadPool::drain(int worker) {
+  size_t i;
+  while (claim(spans_[worker], false, i)) fn_(ctx_, i, worker);
+  for (int k = 1; k < size_; ++k) {
+    Span& other = spans_[(worker + k) % size_];
+    while (claim(other, true, i)) fn_(ctx_, i, worker);
   }
 }
 
 void ThreadPool::run(size_t count, Fn fn, void* ctx) {
+  if (count > 0xFFFFFFFFu) {
+    throw Error("thread pool: " + std::to_string(count) + " items (at most 2^32 - 1)");
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    count_ = count;
     fn_ = fn;
     ctx_ = ctx;
-    next_.store(0, std::memory_order_relaxed);
+    for (int w = 0; w < size_; ++w) {
+      const uint64_t b = count * w / size_, e = count * (w + 1) / size_;
+      spans_[w].range.store(e << 32 | b, std::memory_order_relaxed);
+    }
     busy_.store(size_ - 1, std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_release);
   }

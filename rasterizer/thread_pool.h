@@ -9,12 +9,24 @@
 // microseconds. Threads are created once, never per pass (DESIGN.md measured per-pass
 // creation making 2 threads slower than 1 at 512x512).
 //
-// Who calls: the Renderer, from one thread at a time. Work items are claimed from an
-// atomic counter, so which worker runs which item varies; every phase writes its
-// results per item and merges them in item order, so the output never depends on it.
+// Who calls: the Renderer, from one thread at a time. Which worker runs which item
+// varies from run to run; every phase writes its results per item and merges them in item
+// order, so the output never depends on it.
+//
+// How items are handed out: the range is cut into one contiguous span per worker. Each
+// worker takes its own span's items from the front, in order, and when that is empty
+// takes the other spans' items from their back ends, one at a time (so load still
+// balances item by item). So each worker keeps to one region of the screen, in every
+// phase of a frame (clear bands, tiles) and from frame to frame while the load is even:
+// the lines it clears are the ones it then shades, and the tiles beside the one it draws
+// are its own. With one shared counter the two workers drew side-by-side tiles at the
+// same time, each over lines the other had cleared: the 6k torus's diffuse frame at
+// 1080p on 2 threads took 4.5 ms (raster phase 3.8 ms), and takes 3.0 ms (2.5 ms) so.
+// (No hardware counters on these VMs to tell the shares of cache and prefetch effects.)
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <condition_variable>
 #include <cstddef>
 #include <mutex>
@@ -50,14 +62,20 @@ class ThreadPool {
   void worker_main(int id);
   void drain(int worker);
 
+  // One worker's span of items, [front, back), packed in one word so that the owner's
+  // claims at the front and the others' at the back are each one compare-and-swap.
+  struct alignas(64) Span {
+    std::atomic<uint64_t> range{0};  // front in the low 32 bits, back in the high 32
+  };
+  static bool claim(Span& s, bool from_back, size_t& item);
+
   int size_ = 1;
   std::vector<std::thread> threads_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::atomic<uint64_t> generation_{0};
-  std::atomic<size_t> next_{0};
+  std::vector<Span> spans_;  // one per worker
   std::atomic<int> busy_{0};
-  size_t count_ = 0;
   Fn fn_ = nullptr;
   void* ctx_ = nullptr;
   bool stop_ = false;

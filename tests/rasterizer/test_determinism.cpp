@@ -3,11 +3,16 @@
 // the generic and the AVX-512 build of the fast path.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "io/torus.h"
 #include "npr/camera.h"
 #include "npr/diffuse.h"
+#include "rasterizer/thread_pool.h"
 #include "tests/rasterizer/helpers.h"
 
 namespace xh::test {
@@ -101,6 +106,48 @@ TEST(Determinism, TheFrameIsNotTrivial) {
   for (int y = 0; y < 157; ++y)
     for (int x = 0; x < 203; ++x) lit += f.depth.read_depth(x, y) < 1.0f;
   EXPECT_GT(lit, 5000);
+}
+
+// The pool's hand-out (per-worker spans, the others' taken from the back): every item
+// runs exactly once, on a worker id below the pool size, for counts below, at and above
+// the thread count, and a pool is reusable phase after phase.
+TEST(ThreadPool, EveryItemRunsOnceOnAValidWorker) {
+  for (int threads : {1, 2, 3, 16}) {
+    ThreadPool pool(threads);
+    for (size_t count : {0, 1, 2, 5, 16, 17, 1000}) {
+      std::vector<std::atomic<int>> runs(count);
+      std::atomic<int> bad_worker{0};
+      pool.parallel_for(count, [&](size_t i, int w) {
+        runs[i].fetch_add(1);
+        if (w < 0 || w >= threads) bad_worker.fetch_add(1);
+      });
+      for (size_t i = 0; i < count; ++i) {
+        ASSERT_EQ(runs[i].load(), 1) << "item " << i << " of " << count << ", " << threads << " threads";
+      }
+      EXPECT_EQ(bad_worker.load(), 0) << count << " items, " << threads << " threads";
+    }
+  }
+}
+
+// A worker held up on its first item: the others take the rest of its span (from the
+// back), so all items still run once and the slow worker does not run them all.
+TEST(ThreadPool, IdleWorkersTakeTheRestOfABusyWorkersSpan) {
+  ThreadPool pool(2);
+  constexpr size_t kCount = 64;
+  std::vector<std::atomic<int>> runs(kCount);
+  std::atomic<int> by_other{0};
+  pool.parallel_for(kCount, [&](size_t i, int) {
+    runs[i].fetch_add(1);
+    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  });
+  for (size_t i = 0; i < kCount; ++i) ASSERT_EQ(runs[i].load(), 1) << "item " << i;
+  // Item 0 opens worker 0's span (items 0-31): while it sleeps, worker 1 finishes its
+  // own span and takes worker 0's from the back.
+  pool.parallel_for(kCount, [&](size_t i, int w) {
+    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    else if (i < kCount / 2 && w != 0) by_other.fetch_add(1);
+  });
+  EXPECT_GT(by_other.load(), 0) << "no item of the busy worker's span was taken by the other";
 }
 
 }  // namespace
