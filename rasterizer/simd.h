@@ -168,7 +168,7 @@ XH_INLINE vmask operator&(vmask a, vmask b) { return vmask(a.plain() & b.plain()
 XH_INLINE vmask operator|(vmask a, vmask b) { return vmask(a.plain() | b.plain()); }
 XH_INLINE vmask operator!(vmask a) { return vmask(~a.plain()); }
 // The lanes of m as bits (vmask::bits), in code that knows at compile time whether it is
-// compiled for AVX-512 (Wide: the tile loops' and vertex stage's second copies). There a
+// compiled for AVX-512 (Wide: raster.h's AVX-512 copies of the tile loop). There a
 // mask is one vptestmd into a k register and one kmovw, where the portable OR fold is
 // nine dependent shuffles and ORs: the fold of each block's coverage and early depth
 // test was 9-11% of the diffuse tile function's samples (6k torus, 1080p).

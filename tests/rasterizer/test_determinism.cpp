@@ -1,6 +1,7 @@
 // The determinism contract (DESIGN.md): the same draws give the same bytes with 1, 2 and
 // 16 threads, run after run, on the float (reference) and SIMD shading paths, and with
-// the generic and the AVX-512 build of the fast path.
+// the generic and the AVX-512 build of the fast path; and the thread pool's hand-out of
+// items, which the contract relies on to run every item once whatever the thread count.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -129,24 +130,21 @@ TEST(ThreadPool, EveryItemRunsOnceOnAValidWorker) {
   }
 }
 
-// A worker held up on its first item: the others take the rest of its span (from the
-// back), so all items still run once and the slow worker does not run them all.
+// A worker held up on its first item: the other takes the rest of its span (from the
+// back), so all items still run once and the slow worker does not run them all. Item 0
+// opens worker 0's span (items 0-31): while it sleeps, worker 1 finishes its own span
+// and takes worker 0's.
 TEST(ThreadPool, IdleWorkersTakeTheRestOfABusyWorkersSpan) {
   ThreadPool pool(2);
   constexpr size_t kCount = 64;
   std::vector<std::atomic<int>> runs(kCount);
   std::atomic<int> by_other{0};
-  pool.parallel_for(kCount, [&](size_t i, int) {
-    runs[i].fetch_add(1);
-    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  });
-  for (size_t i = 0; i < kCount; ++i) ASSERT_EQ(runs[i].load(), 1) << "item " << i;
-  // Item 0 opens worker 0's span (items 0-31): while it sleeps, worker 1 finishes its
-  // own span and takes worker 0's from the back.
   pool.parallel_for(kCount, [&](size_t i, int w) {
+    runs[i].fetch_add(1);
     if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     else if (i < kCount / 2 && w != 0) by_other.fetch_add(1);
   });
+  for (size_t i = 0; i < kCount; ++i) ASSERT_EQ(runs[i].load(), 1) << "item " << i;
   EXPECT_GT(by_other.load(), 0) << "no item of the busy worker's span was taken by the other";
 }
 
