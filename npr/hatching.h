@@ -17,6 +17,7 @@
 // chosen with coords=screen), screen space: gl_FragCoord.xy / (the map's size) times
 // screen_scale, so strokes keep a fixed size on screen. The seed's i is the clamped
 // diffuse term; ambient lifts it so faces turned away from the light are not solid ink.
+// Of the six tones only the two whose tents are not zero are sampled (see fragment).
 #pragma once
 
 #include "npr/params.h"
@@ -81,14 +82,25 @@ struct Hatching : SeedSurface {
       dx = tvec2<T>(T(k), T(0.0f));
       dy = tvec2<T>(T(0.0f), T(k));
     }
-    // texture(light_tones, uv) and texture(dark_tones, uv): one call, as both tone
-    // textures have one size and sampler state, so their footprints are worked out once.
-    tvec4<T> t012, t345;
-    texture(light_tones, dark_tones, uv, dx, dy, t012, t345);
+    // The seed's chain as a tent per tone (hatching.frag writes this sum out):
+    //   c = t012.x tent(5) + t012.y tent(4) + t012.z tent(3) + t345.x tent(2) + t345.y tent(1)
+    //       + t345.z tent(0) + tent(6).
+    // For x in [0, 6] only the tents centred on lo = min(floor(x), 5) and lo + 1 are not 0;
+    // every other term is +0 (a tone in [0, 1] times +0) and adding +0 changes no sum, so c
+    // is those two terms' sum, with the same bits. So only the two tones they weight are
+    // sampled: tone 5 - centre (paper, 1, for centre 6), which is channel k % 3 of
+    // light_tones (k < 3) or dark_tones. A NaN x (a zero normal) takes lo = 5, and both
+    // sums are that NaN.
     const T x = i * 6.0f;
-    auto tent = [&](float centre) { return max(T(1.0f) - abs(x - T(centre)), T(0.0f)); };
-    const T c = t012.x * tent(5.0f) + t012.y * tent(4.0f) + t012.z * tent(3.0f) + t345.x * tent(2.0f) +
-                t345.y * tent(1.0f) + t345.z * tent(0.0f) + tent(6.0f);
+    auto tent = [&](T centre) { return max(T(1.0f) - abs(x - centre), T(0.0f)); };
+    using I = int_t<T>;
+    const I lo = to_int(select(x < T(6.0f), x, T(5.0f)));  // x >= 0: truncation is floor
+    auto channel_of = [](I k) { return k + select(I(2) < k, I(1), I(0)); };  // 4 (k / 3) + k % 3
+    const I which[2] = {channel_of(I(5) - lo), channel_of(select(lo == I(5), I(0), I(4) - lo))};
+    T tone[2];
+    texture_channels(light_tones, dark_tones, uv, dx, dy, which, tone);
+    const T centre = to_float(lo);
+    const T c = tone[0] * tent(centre) + select(lo == I(5), T(1.0f), tone[1]) * tent(centre + 1.0f);
     out.color[0] = tvec4<T>(mix(tvec3<T>(ink), tvec3<T>(paper), c), T(1.0f));
   }
 };

@@ -213,12 +213,15 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
       if (is_zero(vint((dxa | dxb | dya | dyb) & ~7))) {
         const v16i idx[4] = {(dya << 3) + dxa, (dya << 3) + dxb, (dyb << 3) + dxa, (dyb << 3) + dxb};  // 0..63
         vmask high[4];
+        XH_UNROLL
         for (int c = 0; c < 4; ++c) high[c] = vmask((idx[c] & 32) != 0);
+        XH_UNROLL
         for (int k = 0; k < N; ++k) {
           typedef int32_t v8i __attribute__((vector_size(32)));
           const Texture& lk = m[k]->level(level);
           const int32_t* w = reinterpret_cast<const int32_t*>(lk.texels<uint32_t>()) + ptrdiff_t(wy) * lk.pitch() + wx;
           v16i rows[4];
+          XH_UNROLL
           for (int r = 0; r < 4; ++r) {
             v8i r0, r1;
             std::memcpy(&r0, w + ptrdiff_t(2 * r) * lk.pitch(), sizeof(r0));
@@ -226,6 +229,7 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
             rows[r] = __builtin_shufflevector(r0, r1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
           }
           // __builtin_shuffle takes the index modulo 32: one vpermt2d per half window.
+          XH_UNROLL
           for (int c = 0; c < 4; ++c) {
             t[k][c] = select(high[c], vint(__builtin_shuffle(rows[2], rows[3], idx[c])),
                              vint(__builtin_shuffle(rows[0], rows[1], idx[c])));
@@ -238,25 +242,24 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
   for (int k = 0; k < N; ++k) bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
 }
 
-// Bilinear filtering of footprint f's texels t (sample_level's second half).
-XH_INLINE tvec4<vfloat> filter(const vint (&t)[4], const Footprint& f) {
-  const vint &t00 = t[0], &t10 = t[1], &t01 = t[2], &t11 = t[3];
+// Bilinear filtering of one channel of footprint f's texels t (sample_level's second
+// half): the byte at bit `shift` of each texel (one shift, or one per lane).
+template <class Shift>
+XH_INLINE vfloat filter_channel(const vint (&t)[4], const Footprint& f, Shift shift) {
+  const vint k(255);
   const vfloat a0 = vfloat(1.0f) - f.a, b0 = vfloat(1.0f) - f.b;
-  auto channel = [&](int shift) {
-    const vint k(255);
-    const vfloat c00 = unorm8_to_float((t00 >> shift) & k), c10 = unorm8_to_float((t10 >> shift) & k);
-    const vfloat c01 = unorm8_to_float((t01 >> shift) & k), c11 = unorm8_to_float((t11 >> shift) & k);
-    return (c00 * a0 + c10 * f.a) * b0 + (c01 * a0 + c11 * f.a) * f.b;
-  };
-  return tvec4<vfloat>(channel(0), channel(8), channel(16), channel(24));
+  const vfloat c00 = unorm8_to_float((t[0] >> shift) & k), c10 = unorm8_to_float((t[1] >> shift) & k);
+  const vfloat c01 = unorm8_to_float((t[2] >> shift) & k), c11 = unorm8_to_float((t[3] >> shift) & k);
+  return (c00 * a0 + c10 * f.a) * b0 + (c01 * a0 + c11 * f.a) * f.b;
 }
 
 // sample_lod on 16 lanes, for N samplers that share one state and one level chain size
 // (same_footprints): the level of detail, the levels, footprints and window are worked
-// out once, and each texture's texels are filtered on their own, with the same bits as
-// N separate samples.
-template <int N>
-XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, tvec4<vfloat> (&out)[N]) {
+// out once. `filter(t, f, c)` filters the C channels wanted of the N textures' texels t
+// at footprint f; each channel on its own, with the same bits as N separate samples.
+template <int N, int C, class Filter>
+XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, vfloat (&out)[C],
+                               Filter filter) {
   const SamplerState& st = s[0]->state;
   const MipTexture& m0 = *s[0]->texture;
   const MipTexture* m[N];
@@ -269,21 +272,70 @@ XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat
   const vint d1 = mipmapped ? select(lambda <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)))
                             : vint(0);
   const vint d2 = select(vint(q) < d1 + vint(1), vint(q), d1 + vint(1));
+  const vmask two = mipmapped ? !(lambda <= vfloat(0.0f)) && !(d1 == d2) && !(lambda >= vfloat(float(q))) : vmask(false);
   const Footprint f1 = footprint(m0, st, u, v, d1);
-  vint t[N][4];
-  footprint_texels<N>(m, f1, t);
-  for (int k = 0; k < N; ++k) out[k] = filter(t[k], f1);
-  if (!mipmapped) return;
-  const vmask two = !(lambda <= vfloat(0.0f)) && !(d1 == d2) && !(lambda >= vfloat(float(q)));
-  if (!any(two)) return;
-  const Footprint f2 = footprint(m0, st, u, v, d2);
-  footprint_texels<N>(m, f2, t);
-  const vfloat f = lambda - fl;
-  for (int k = 0; k < N; ++k) {
-    const tvec4<vfloat> c2 = filter(t[k], f2);
-    const tvec4<vfloat> mixed = out[k] * (vfloat(1.0f) - f) + c2 * f;
-    out[k] = select(two, mixed, out[k]);
+  if (!any(two)) {
+    vint t[N][4];
+    footprint_texels<N>(m, f1, t);
+    filter(t, f1, out);
+    return;
   }
+  // Two levels: both footprints are worked out side by side, not the second after the
+  // first's filtering. Each is a long chain of dependent steps (coordinates, window,
+  // texel loads, filter); one after the other, the second's steps waited behind the
+  // first's in the schedulers, and the sample took the sum of both chains' latencies.
+  const Footprint f2 = footprint(m0, st, u, v, d2);
+  vint t1[N][4], t2[N][4];
+  footprint_texels<N>(m, f1, t1);
+  footprint_texels<N>(m, f2, t2);
+  vfloat c2[C];
+  filter(t1, f1, out);
+  filter(t2, f2, c2);
+  const vfloat f = lambda - fl;
+  XH_UNROLL
+  for (int c = 0; c < C; ++c) out[c] = select(two, out[c] * (vfloat(1.0f) - f) + c2[c] * f, out[c]);
+}
+
+// Every channel of the N samples.
+template <int N>
+XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, tvec4<vfloat> (&out)[N]) {
+  vfloat c[4 * N];
+  sample_channels<N, 4 * N>(s, u, v, lambda, c, [](const vint (&t)[N][4], const Footprint& f, vfloat (&o)[4 * N]) {
+    XH_UNROLL
+    for (int k = 0; k < N; ++k)
+      XH_UNROLL
+      for (int ch = 0; ch < 4; ++ch) o[4 * k + ch] = filter_channel(t[k], f, 8 * ch);
+  });
+  XH_UNROLL
+  for (int k = 0; k < N; ++k) out[k] = tvec4<vfloat>(c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]);
+}
+
+// M channels chosen per lane: out[j] is channel which[j] & 3 of sampler which[j] >> 2's
+// sample. The chosen byte of each texel is picked before filtering, so only M channels
+// are converted and filtered instead of 4 N.
+template <int N, int M>
+XH_INLINE void sample_chosen(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, const vint (&which)[M],
+                             vfloat (&out)[M]) {
+  vint tex[M], shift[M];
+  XH_UNROLL
+  for (int j = 0; j < M; ++j) {
+    tex[j] = which[j] >> 2;
+    shift[j] = (which[j] & vint(3)) << 3;
+  }
+  sample_channels<N, M>(s, u, v, lambda, out, [&](const vint (&t)[N][4], const Footprint& f, vfloat (&o)[M]) {
+    // Each corner picked by value (a copy loop into `picked` first became a rep movsq).
+    auto pick = [&](int j, int c) {
+      vint p = t[N - 1][c];
+      XH_UNROLL
+      for (int k = N - 2; k >= 0; --k) p = select(tex[j] == vint(k), t[k][c], p);
+      return p;
+    };
+    XH_UNROLL
+    for (int j = 0; j < M; ++j) {
+      const vint picked[4] = {pick(j, 0), pick(j, 1), pick(j, 2), pick(j, 3)};
+      o[j] = filter_channel(picked, f, shift[j]);
+    }
+  });
 }
 
 XH_INLINE tvec4<vfloat> sample_one(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
@@ -344,24 +396,34 @@ XH_INLINE tvec4<T> texture(const Sampler2D& s, const tvec2<T>& uv, const tvec2<T
   return textureGrad(s, uv, dPdx, dPdy);
 }
 
-// texture(a, uv) and texture(b, uv) at one coordinate, as two calls give them. Where the
-// two samplers take the same footprints (same_footprints: hatching's two tone textures),
-// the level of detail, levels, weights and texel indices are worked out once for both.
-template <class T>
-XH_INLINE void texture(const Sampler2D& a, const Sampler2D& b, const tvec2<T>& uv, const tvec2<T>& dPdx,
-                       const tvec2<T>& dPdy, tvec4<T>& ca, tvec4<T>& cb) {
+// One channel per lane of texture(a, uv) or texture(b, uv), for each of M choices:
+// out[j] is channel which[j] & 3 (0..3: r, g, b, a) of a's sample where which[j] >> 2 is
+// 0, of b's where it is 1. GLSL would index the samples: (k == 0 ? texture(a, uv) :
+// texture(b, uv))[c]. Where the two samplers take the same footprints (same_footprints:
+// hatching's two tone textures), the level of detail, levels, weights and texel indices are
+// worked out once for both, and each lane's chosen byte of its texels is picked before
+// filtering: M channels are converted and filtered instead of eight. Each has the bits of
+// the whole sample's channel (every channel is filtered on its own).
+template <class T, int M>
+XH_INLINE void texture_channels(const Sampler2D& a, const Sampler2D& b, const tvec2<T>& uv, const tvec2<T>& dPdx,
+                                const tvec2<T>& dPdy, const int_t<T> (&which)[M], T (&out)[M]) {
   if constexpr (std::is_same_v<T, vfloat>) {
     if (sampler_detail::same_footprints(a, b)) {
       const Sampler2D* const both[2] = {&a, &b};
-      tvec4<vfloat> out[2];
-      sampler_detail::sample<2>(both, uv.x, uv.y, sampler_detail::lod(a, dPdx.x, dPdx.y, dPdy.x, dPdy.y), out);
-      ca = out[0];
-      cb = out[1];
+      sampler_detail::sample_chosen<2, M>(both, uv.x, uv.y, sampler_detail::lod(a, dPdx.x, dPdx.y, dPdy.x, dPdy.y), which,
+                                          out);
       return;
     }
   }
-  ca = texture(a, uv, dPdx, dPdy);
-  cb = texture(b, uv, dPdx, dPdy);
+  const tvec4<T> ca = texture(a, uv, dPdx, dPdy), cb = texture(b, uv, dPdx, dPdy);
+  for (int j = 0; j < M; ++j) {
+    const int_t<T> c = which[j] & int_t<T>(3);
+    const mask_t<T> in_b = (which[j] >> 2) == int_t<T>(1);
+    auto pick = [&](const tvec4<T>& v) {
+      return select(c == int_t<T>(0), v.x, select(c == int_t<T>(1), v.y, select(c == int_t<T>(2), v.z, v.w)));
+    };
+    out[j] = select(in_b, pick(cb), pick(ca));
+  }
 }
 
 namespace sampler_detail {

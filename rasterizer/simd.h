@@ -40,6 +40,11 @@ typedef int32_t v16i __attribute__((vector_size(64)));
 #define XH_FLATTEN __attribute__((flatten))
 #endif
 
+// Fully unrolls the loop it precedes (a loop over a block's corners, textures or channels):
+// inside a tile function flattened to thousands of instructions, GCC 12 kept such short
+// loops rolled, with their arrays of vectors on the stack (stores and reloads each turn).
+#define XH_UNROLL _Pragma("GCC unroll 16")
+
 namespace simd_detail {
 // The 16 lanes folded with op (associative and commutative: |, min), in lane 0: four
 // levels of shuffles (a handful of instructions, not 16 extracts and scalar steps).
@@ -199,6 +204,8 @@ XH_INLINE vint operator|(vint a, vint b) { return vint(a.v | b.v); }
 XH_INLINE vint operator^(vint a, vint b) { return vint(a.v ^ b.v); }
 XH_INLINE vint operator<<(vint a, int s) { return vint(a.v << s); }
 XH_INLINE vint operator>>(vint a, int s) { return vint(a.v >> s); }
+// Each lane shifted by its own count, 0..31 (one vpsravd).
+XH_INLINE vint operator>>(vint a, vint s) { return vint(a.v >> s.v); }
 XH_INLINE vmask operator<(vint a, vint b) { return vmask(a.v < b.v); }
 XH_INLINE vmask operator>(vint a, vint b) { return vmask(a.v > b.v); }
 XH_INLINE vmask operator==(vint a, vint b) { return vmask(a.v == b.v); }

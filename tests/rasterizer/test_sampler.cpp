@@ -313,8 +313,8 @@ TEST(Sampler, LanesMatchTheReference) {
 // close together, and the sampler reads them from one window of texels where they fit),
 // at scales from magnified to several levels down, rotated and stretched, anywhere on the
 // texture and across its edges (repeat and clamp-to-edge). Every lane has the float
-// reference's bits, alone and through the two-sampler texture() (whose samplers share
-// footprints, or not: a texture of another size).
+// reference's bits, alone and through texture_channels (channels chosen per lane of two
+// samplers that share footprints, or not: a texture of another size).
 TEST(Sampler, CoherentBlocksMatchTheReference) {
   Lcg rng{777};
   const MipTexture a(rng.rgba8(64, 64), true), b(rng.rgba8(64, 64), true), other(rng.rgba8(128, 32), true);
@@ -354,21 +354,29 @@ TEST(Sampler, CoherentBlocksMatchTheReference) {
       fitted += hi_x - lo_x < 8 && hi_y - lo_y < 8;
       ++blocks;
       const tvec4<vfloat> one = texture(sa, uv, dx, dy);
-      tvec4<vfloat> pa, pb, qa, qo;
-      texture(sa, sb, uv, dx, dy, pa, pb);
-      texture(sa, so, uv, dx, dy, qa, qo);
+      // Three channels chosen per lane, any of a's or b's (or the other-sized texture's).
+      vint which[3];
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < kLanes; ++i) which[j].set(i, int32_t(rng.next() >> 29));
+      vfloat p[3], q[3];
+      texture_channels(sa, sb, uv, dx, dy, which, p);
+      texture_channels(sa, so, uv, dx, dy, which, q);
       for (int i = 0; i < kLanes; ++i) {
         const tvec2<float> u1(uv.x[i], uv.y[i]);
         const tvec4<float> ra = texture(sa, u1, du, dv), rb = texture(sb, u1, du, dv), ro = texture(so, u1, du, dv);
-        const tvec4<vfloat>* got[5] = {&one, &pa, &pb, &qa, &qo};
-        const tvec4<float>* want[5] = {&ra, &ra, &rb, &ra, &ro};
-        for (int k = 0; k < 5; ++k) {
-          const float g[4] = {got[k]->x[i], got[k]->y[i], got[k]->z[i], got[k]->w[i]};
-          const float w[4] = {want[k]->x, want[k]->y, want[k]->z, want[k]->w};
-          for (int c = 0; c < 4; ++c) {
-            ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(w[c]))
-                << "variant " << variant << " round " << round << " lane " << i << " sample " << k << " channel " << c;
-          }
+        auto channel = [](const tvec4<float>& c, int k) { return k == 0 ? c.x : k == 1 ? c.y : k == 2 ? c.z : c.w; };
+        for (int c = 0; c < 4; ++c) {
+          ASSERT_EQ(std::bit_cast<uint32_t>(channel({one.x[i], one.y[i], one.z[i], one.w[i]}, c)),
+                    std::bit_cast<uint32_t>(channel(ra, c)))
+              << "variant " << variant << " round " << round << " lane " << i << " channel " << c;
+        }
+        for (int j = 0; j < 3; ++j) {
+          const int w = which[j][i];
+          const float want_p = channel(w >> 2 ? rb : ra, w & 3), want_q = channel(w >> 2 ? ro : ra, w & 3);
+          ASSERT_EQ(std::bit_cast<uint32_t>(p[j][i]), std::bit_cast<uint32_t>(want_p))
+              << "variant " << variant << " round " << round << " lane " << i << " choice " << w << " (same footprints)";
+          ASSERT_EQ(std::bit_cast<uint32_t>(q[j][i]), std::bit_cast<uint32_t>(want_q))
+              << "variant " << variant << " round " << round << " lane " << i << " choice " << w << " (other size)";
         }
       }
     }
