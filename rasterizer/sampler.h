@@ -199,9 +199,11 @@ XH_INLINE Footprint footprint(const MipTexture& m, const SamplerState& st, vfloa
 // (vpgatherdd cost a quarter of hatching's frame) or, without AVX-512, 64 scalar loads.
 // A footprint that wraps across the texture's edge, or a block spread wider (a grazing
 // angle), or lanes on two levels, go out of line (bilinear_texels). The window's index
-// work is done once for all N textures.
+// work is done once for all N textures. Textures k whose bit is clear in `used` are not
+// read (their t[k] is 0): no lane takes a channel of them (sample_chosen).
 template <int N>
-XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint& f, vint (&t)[N][4]) {
+XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint& f, vint (&t)[N][4],
+                                unsigned used = (1u << N) - 1) {
   using simd_detail::v16i;
   if (cpu_has_avx512()) {
     const int level = f.d[0];
@@ -217,6 +219,11 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
         for (int c = 0; c < 4; ++c) high[c] = vmask((idx[c] & 32) != 0);
         XH_UNROLL
         for (int k = 0; k < N; ++k) {
+          if (!(used >> k & 1u)) {
+            XH_UNROLL
+            for (int c = 0; c < 4; ++c) t[k][c] = vint(0);
+            continue;
+          }
           typedef int32_t v8i __attribute__((vector_size(32)));
           const Texture& lk = m[k]->level(level);
           const int32_t* w = reinterpret_cast<const int32_t*>(lk.texels<uint32_t>()) + ptrdiff_t(wy) * lk.pitch() + wx;
@@ -239,7 +246,13 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
       }
     }
   }
-  for (int k = 0; k < N; ++k) bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
+  for (int k = 0; k < N; ++k) {
+    if (used >> k & 1u) {
+      bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
+    } else {
+      for (int c = 0; c < 4; ++c) t[k][c] = vint(0);
+    }
+  }
 }
 
 // Bilinear filtering of one channel of footprint f's texels t (sample_level's second
@@ -253,52 +266,88 @@ XH_INLINE vfloat filter_channel(const vint (&t)[4], const Footprint& f, Shift sh
   return (c00 * a0 + c10 * f.a) * b0 + (c01 * a0 + c11 * f.a) * f.b;
 }
 
+// A level of detail on 16 lanes: lambda (compute_lod's bits, or textureLod's argument)
+// and a quick estimate of it that the footprints can start from before lambda is known
+// (lod: log2's division and series make lambda the longest step before them).
+struct Lod {
+  vfloat lambda, guess;
+};
+XH_INLINE Lod exact_lod(vfloat lambda) { return Lod{lambda, lambda}; }
+
 // sample_lod on 16 lanes, for N samplers that share one state and one level chain size
 // (same_footprints): the level of detail, the levels, footprints and window are worked
 // out once. `filter(t, f, c)` filters the C channels wanted of the N textures' texels t
 // at footprint f; each channel on its own, with the same bits as N separate samples.
+// Only the textures in `used` are read (footprint_texels).
 template <int N, int C, class Filter>
-XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, vfloat (&out)[C],
-                               Filter filter) {
+XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat v, Lod lod, vfloat (&out)[C],
+                               Filter filter, unsigned used = (1u << N) - 1) {
   const SamplerState& st = s[0]->state;
   const MipTexture& m0 = *s[0]->texture;
   const MipTexture* m[N];
+  XH_UNROLL
   for (int k = 0; k < N; ++k) m[k] = s[k]->texture;
-  lambda = clamp_lod(lambda, st);
   const int q = m0.levels() - 1;
   const bool mipmapped = st.mip_filter == MipFilter::linear;
-  const vfloat fl = floor(lambda);
-  // lambda <= 0 magnifies (the base level); the selects take each compare once.
-  const vint d1 = mipmapped ? select(lambda <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)))
-                            : vint(0);
-  const vint d2 = select(vint(q) < d1 + vint(1), vint(q), d1 + vint(1));
-  const vmask two = mipmapped ? !(lambda <= vfloat(0.0f)) && !(d1 == d2) && !(lambda >= vfloat(float(q))) : vmask(false);
-  const Footprint f1 = footprint(m0, st, u, v, d1);
-  if (!any(two)) {
-    vint t[N][4];
-    footprint_texels<N>(m, f1, t);
-    filter(t, f1, out);
+  // The levels d1 (and d2) a level of detail l samples, and the lanes that mix both.
+  struct Levels {
+    vint d1, d2;
+    vmask two;
+  };
+  auto levels = [&](vfloat l) {
+    Levels r;
+    const vfloat fl = floor(l);
+    // l <= 0 magnifies (the base level); the selects take each compare once.
+    r.d1 = mipmapped ? select(l <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl))) : vint(0);
+    r.d2 = select(vint(q) < r.d1 + vint(1), vint(q), r.d1 + vint(1));
+    r.two = mipmapped ? !(l <= vfloat(0.0f)) && !(r.d1 == r.d2) && !(l >= vfloat(float(q))) : vmask(false);
+    return r;
+  };
+  // The footprints at lv's levels, filtered into out and (both) c2. Two levels are worked
+  // out side by side, not the second after the first's filtering: each is a long chain of
+  // dependent steps (coordinates, window, texel loads, filter), and one after the other
+  // the second waited behind the first in the schedulers.
+  vfloat c2[C];
+  auto at_levels = [&](const Levels& lv, bool both) {
+    const Footprint f1 = footprint(m0, st, u, v, lv.d1);
+    if (!both) {
+      vint t[N][4];
+      footprint_texels<N>(m, f1, t, used);
+      filter(t, f1, out);
+      return;
+    }
+    const Footprint f2 = footprint(m0, st, u, v, lv.d2);
+    vint t1[N][4], t2[N][4];
+    footprint_texels<N>(m, f1, t1, used);
+    footprint_texels<N>(m, f2, t2, used);
+    filter(t1, f1, out);
+    filter(t2, f2, c2);
+  };
+  // The footprints start from the guessed levels while lambda is being worked out; where
+  // the guess picked other levels (lambda within about 0.004 of an integer), they are
+  // taken again from lambda's. Either way every lane filters lambda's levels.
+  if (!mipmapped) {  // the base level only, whatever lambda is
+    at_levels(levels(vfloat(0.0f)), false);
     return;
   }
-  // Two levels: both footprints are worked out side by side, not the second after the
-  // first's filtering. Each is a long chain of dependent steps (coordinates, window,
-  // texel loads, filter); one after the other, the second's steps waited behind the
-  // first's in the schedulers, and the sample took the sum of both chains' latencies.
-  const Footprint f2 = footprint(m0, st, u, v, d2);
-  vint t1[N][4], t2[N][4];
-  footprint_texels<N>(m, f1, t1);
-  footprint_texels<N>(m, f2, t2);
-  vfloat c2[C];
-  filter(t1, f1, out);
-  filter(t2, f2, c2);
-  const vfloat f = lambda - fl;
+  const Levels guessed = levels(clamp_lod(lod.guess, st));
+  bool both = any(guessed.two);
+  at_levels(guessed, both);
+  const vfloat lambda = clamp_lod(lod.lambda, st);
+  const Levels exact = levels(lambda);
+  if (!is_zero(exact.d1 - guessed.d1) || (!both && any(exact.two))) {
+    both = any(exact.two);
+    at_levels(exact, both);
+  }
+  if (!both) return;
+  const vfloat f = lambda - floor(lambda);
   XH_UNROLL
-  for (int c = 0; c < C; ++c) out[c] = select(two, out[c] * (vfloat(1.0f) - f) + c2[c] * f, out[c]);
+  for (int c = 0; c < C; ++c) out[c] = select(exact.two, out[c] * (vfloat(1.0f) - f) + c2[c] * f, out[c]);
 }
 
 // Every channel of the N samples.
 template <int N>
-XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, tvec4<vfloat> (&out)[N]) {
+XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, Lod lambda, tvec4<vfloat> (&out)[N]) {
   vfloat c[4 * N];
   sample_channels<N, 4 * N>(s, u, v, lambda, c, [](const vint (&t)[N][4], const Footprint& f, vfloat (&o)[4 * N]) {
     XH_UNROLL
@@ -314,13 +363,16 @@ XH_INLINE void sample(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat
 // sample. The chosen byte of each texel is picked before filtering, so only M channels
 // are converted and filtered instead of 4 N.
 template <int N, int M>
-XH_INLINE void sample_chosen(const Sampler2D* const (&s)[N], vfloat u, vfloat v, vfloat lambda, const vint (&which)[M],
+XH_INLINE void sample_chosen(const Sampler2D* const (&s)[N], vfloat u, vfloat v, Lod lambda, const vint (&which)[M],
                              vfloat (&out)[M]) {
   vint tex[M], shift[M];
+  unsigned used = 0;  // the textures some lane takes a channel of
   XH_UNROLL
   for (int j = 0; j < M; ++j) {
     tex[j] = which[j] >> 2;
     shift[j] = (which[j] & vint(3)) << 3;
+    XH_UNROLL
+    for (int k = 0; k < N; ++k) used |= any(tex[j] == vint(k)) ? 1u << k : 0u;
   }
   sample_channels<N, M>(s, u, v, lambda, out, [&](const vint (&t)[N][4], const Footprint& f, vfloat (&o)[M]) {
     // Each corner picked by value (a copy loop into `picked` first became a rep movsq).
@@ -335,10 +387,10 @@ XH_INLINE void sample_chosen(const Sampler2D* const (&s)[N], vfloat u, vfloat v,
       const vint picked[4] = {pick(j, 0), pick(j, 1), pick(j, 2), pick(j, 3)};
       o[j] = filter_channel(picked, f, shift[j]);
     }
-  });
+  }, used);
 }
 
-XH_INLINE tvec4<vfloat> sample_one(const Sampler2D& s, vfloat u, vfloat v, vfloat lambda) {
+XH_INLINE tvec4<vfloat> sample_one(const Sampler2D& s, vfloat u, vfloat v, Lod lambda) {
   const Sampler2D* const one[1] = {&s};
   tvec4<vfloat> out[1];
   sample<1>(one, u, v, lambda, out);
@@ -358,12 +410,19 @@ inline bool same_footprints(const Sampler2D& a, const Sampler2D& b) {
          float_bits_to_int(p.max_lod) == float_bits_to_int(q.max_lod);
 }
 
-// compute_lod on 16 lanes.
-XH_INLINE vfloat lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, vfloat dvdy) {
+// compute_lod on 16 lanes, and its guess (Lod): log2(rho2) from rho2's bits, exponent e
+// and t = mantissa - 1 in [0, 1), with log2(1 + t) ~ t (1.3466 - 0.3466 t) (within
+// 0.0077), so the guess is within about 0.004 of lambda (and equal to it where rho2 is a
+// power of two).
+XH_INLINE Lod lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, vfloat dvdy) {
   const float w = float(s.texture->level(0).width()), h = float(s.texture->level(0).height());
   const vfloat ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
   const vfloat rho2 = max(ax * ax + ay * ay, bx * bx + by * by);
-  return clamp_lod(log2(rho2) * 0.5f + vfloat(s.state.lod_bias), s.state);
+  const vint bits = float_bits_to_int(rho2);
+  const vfloat t = int_bits_to_float((bits & vint(0x007fffff)) | vint(0x3f800000)) - vfloat(1.0f);
+  const vfloat e = to_float((bits >> 23) - vint(127));
+  const vfloat guess = (e + t * (vfloat(1.3466f) - t * 0.3466f)) * 0.5f + vfloat(s.state.lod_bias);
+  return Lod{clamp_lod(log2(rho2) * 0.5f + vfloat(s.state.lod_bias), s.state), guess};
 }
 
 }  // namespace sampler_detail
@@ -371,7 +430,7 @@ XH_INLINE vfloat lod(const Sampler2D& s, vfloat dudx, vfloat dvdx, vfloat dudy, 
 template <class T>
 XH_INLINE tvec4<T> textureLod(const Sampler2D& s, const tvec2<T>& uv, T lod) {
   if constexpr (std::is_same_v<T, vfloat>) {
-    if (sampler_detail::fast(s)) return sampler_detail::sample_one(s, uv.x, uv.y, lod + vfloat(s.state.lod_bias));
+    if (sampler_detail::fast(s)) return sampler_detail::sample_one(s, uv.x, uv.y, sampler_detail::exact_lod(lod + vfloat(s.state.lod_bias)));
   }
   return per_lane<T>([&](int i) { return sample_lod(s, lane(uv.x, i), lane(uv.y, i), lane(lod, i) + s.state.lod_bias); });
 }

@@ -479,5 +479,60 @@ TEST(Sampler, WindowFetchMatchesTheReference) {
   }
 }
 
+// A block's footprints start from a guess of its level of detail (sampler_detail::Lod),
+// and are taken again where the guess picked other levels than lambda's: lambda just
+// above an integer, where the guess (within about 0.004) can fall below it. The guess is
+// exact where rho is a power of two, so a LOD bias of 0.25 puts the integers of lambda
+// where it is not. Blocks at lambda k + eps for small eps of both signs, at every level,
+// have the float reference's bits (texture and texture_channels), and some of them did
+// miss the guess.
+TEST(Sampler, MissedLevelGuessesMatchTheReference) {
+  Lcg rng{4242};
+  const MipTexture a(rng.rgba8(64, 64), true), b(rng.rgba8(64, 64), true);
+  SamplerState st;
+  st.mip_filter = MipFilter::linear;
+  st.lod_bias = 0.25f;
+  const Sampler2D sa{&a, st}, sb{&b, st};
+  int misses = 0, blocks = 0;
+  for (int k = 0; k <= 5; ++k) {
+    for (const float eps : {-3e-3f, -1e-4f, 0.0f, 1e-5f, 1e-4f, 1e-3f, 3e-3f}) {
+      for (int round = 0; round < 8; ++round) {
+        // Axis-aligned, so rho is the scale itself: lambda = log2(rho) + 0.25 = k + eps.
+        const float scale = std::exp2(float(k) - 0.25f + eps) / 64.0f;
+        const tvec2<float> du(scale, 0.0f), dv(0.0f, scale);
+        const tvec2<float> origin(rng.uniform(0.0f, 1.0f), rng.uniform(0.0f, 1.0f));
+        tvec2<vfloat> uv, dx(vfloat(du.x), vfloat(du.y)), dy(vfloat(dv.x), vfloat(dv.y));
+        for (int i = 0; i < kLanes; ++i) {
+          uv.x.set(i, origin.x + float(i & 3) * scale);
+          uv.y.set(i, origin.y + float(i >> 2) * scale);
+        }
+        const sampler_detail::Lod lod = sampler_detail::lod(sa, dx.x, dx.y, dy.x, dy.y);
+        misses += std::floor(lod.guess[0]) != std::floor(lod.lambda[0]);
+        ++blocks;
+        vint which[2];
+        for (int j = 0; j < 2; ++j)
+          for (int i = 0; i < kLanes; ++i) which[j].set(i, int32_t(rng.next() >> 29));
+        vfloat p[2];
+        texture_channels(sa, sb, uv, dx, dy, which, p);
+        const tvec4<vfloat> one = texture(sa, uv, dx, dy);
+        for (int i = 0; i < kLanes; ++i) {
+          const tvec2<float> u1(uv.x[i], uv.y[i]);
+          const tvec4<float> ra = texture(sa, u1, du, dv), rb = texture(sb, u1, du, dv);
+          auto channel = [](const tvec4<float>& c, int n) { return n == 0 ? c.x : n == 1 ? c.y : n == 2 ? c.z : c.w; };
+          ASSERT_EQ(std::bit_cast<uint32_t>(one.x[i]), std::bit_cast<uint32_t>(ra.x)) << "level " << k << " eps " << eps;
+          ASSERT_EQ(std::bit_cast<uint32_t>(one.w[i]), std::bit_cast<uint32_t>(ra.w)) << "level " << k << " eps " << eps;
+          for (int j = 0; j < 2; ++j) {
+            const int w = which[j][i];
+            ASSERT_EQ(std::bit_cast<uint32_t>(p[j][i]), std::bit_cast<uint32_t>(channel(w >> 2 ? rb : ra, w & 3)))
+                << "level " << k << " eps " << eps << " lane " << i << " choice " << w;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(misses, 0) << "no block missed its level guess: the path that takes the footprints again went untested";
+  EXPECT_LT(misses, blocks / 2) << "the guess missed most blocks";
+}
+
 }  // namespace
 }  // namespace xh
