@@ -15,6 +15,7 @@
 #include <cstring>
 #include <vector>
 
+#include "npr/hatching.h"
 #include "npr/tonal_art_map.h"
 #include "rasterizer/sampler.h"
 
@@ -47,6 +48,7 @@ template <bool Spread> std::vector<Block> make_blocks(int n) {
       const float px = float(i & 3), py = float(i >> 2);
       b.u[i] = ox + px * ux - py * uy;
       b.v[i] = oy + px * uy + py * ux;
+      // Tones tone and tone + 1, as hatching chooses them: channel 4 (k / 3) + k % 3.
       b.which[0][i] = tone + (tone > 2);
       b.which[1][i] = tone + 1 + (tone + 1 > 2);
     }
@@ -88,11 +90,10 @@ XH_FLATTEN float run_blocks_generic(const xh::Sampler2D& a, const xh::Sampler2D&
 template <bool Chosen, bool Mip = true, bool Spread = true>
 void BM_Tones(benchmark::State& st) {
   const xh::TonalArtMap tam = xh::make_tonal_art_map(256);
-  xh::SamplerState s;
-  s.min_filter = s.mag_filter = xh::Filter::linear;
-  s.mip_filter = Mip ? xh::MipFilter::linear : xh::MipFilter::none;
-  s.wrap_s = s.wrap_t = xh::Wrap::repeat;
-  const xh::Sampler2D a{&tam.light, s}, b{&tam.dark, s};
+  xh::Hatching hatching;  // its samplers, as the filter sets them up
+  hatching.use_map(tam);
+  xh::Sampler2D a = hatching.light_tones, b = hatching.dark_tones;
+  if (!Mip) a.state.mip_filter = b.state.mip_filter = xh::MipFilter::none;
   const std::vector<Block> blocks = make_blocks<Spread>(4096);
   for (auto _ : st) {
     benchmark::DoNotOptimize(xh::cpu_has_avx512() ? run_blocks_avx512<Chosen>(a, b, blocks)

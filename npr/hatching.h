@@ -95,12 +95,13 @@ struct Hatching : SeedSurface {
     auto tent = [&](T centre) { return max(T(1.0f) - abs(x - centre), T(0.0f)); };
     using I = int_t<T>;
     const I lo = to_int(select(x < T(6.0f), x, T(5.0f)));  // x >= 0: truncation is floor
+    const mask_t<T> paper_above = lo == I(5);  // centre lo + 1 = 6 weights the paper
     auto channel_of = [](I k) { return k + select(I(2) < k, I(1), I(0)); };  // 4 (k / 3) + k % 3
-    const I which[2] = {channel_of(I(5) - lo), channel_of(select(lo == I(5), I(0), I(4) - lo))};
+    const I which[2] = {channel_of(I(5) - lo), channel_of(select(paper_above, I(0), I(4) - lo))};
     T tone[2];
     texture_channels(light_tones, dark_tones, uv, dx, dy, which, tone);
     const T centre = to_float(lo);
-    const T c = tone[0] * tent(centre) + select(lo == I(5), T(1.0f), tone[1]) * tent(centre + 1.0f);
+    const T c = tone[0] * tent(centre) + select(paper_above, T(1.0f), tone[1]) * tent(centre + 1.0f);
     out.color[0] = tvec4<T>(mix(tvec3<T>(ink), tvec3<T>(paper), c), T(1.0f));
   }
 };

@@ -205,6 +205,12 @@ template <int N>
 XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint& f, vint (&t)[N][4],
                                 unsigned used = (1u << N) - 1) {
   using simd_detail::v16i;
+  XH_UNROLL
+  for (int k = 0; k < N; ++k) {
+    if (used >> k & 1u) continue;
+    XH_UNROLL
+    for (int c = 0; c < 4; ++c) t[k][c] = vint(0);
+  }
   if (cpu_has_avx512()) {
     const int level = f.d[0];
     const Texture& l = m[0]->level(level);
@@ -219,11 +225,7 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
         for (int c = 0; c < 4; ++c) high[c] = vmask((idx[c] & 32) != 0);
         XH_UNROLL
         for (int k = 0; k < N; ++k) {
-          if (!(used >> k & 1u)) {
-            XH_UNROLL
-            for (int c = 0; c < 4; ++c) t[k][c] = vint(0);
-            continue;
-          }
+          if (!(used >> k & 1u)) continue;
           typedef int32_t v8i __attribute__((vector_size(32)));
           const Texture& lk = m[k]->level(level);
           const int32_t* w = reinterpret_cast<const int32_t*>(lk.texels<uint32_t>()) + ptrdiff_t(wy) * lk.pitch() + wx;
@@ -247,11 +249,7 @@ XH_INLINE void footprint_texels(const MipTexture* const (&m)[N], const Footprint
     }
   }
   for (int k = 0; k < N; ++k) {
-    if (used >> k & 1u) {
-      bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
-    } else {
-      for (int c = 0; c < 4; ++c) t[k][c] = vint(0);
-    }
+    if (used >> k & 1u) bilinear_texels(*m[k], f.d, f.x0, f.x1, f.y0, f.y1, t[k]);
   }
 }
 
@@ -289,7 +287,8 @@ XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat 
   for (int k = 0; k < N; ++k) m[k] = s[k]->texture;
   const int q = m0.levels() - 1;
   const bool mipmapped = st.mip_filter == MipFilter::linear;
-  // The levels d1 (and d2) a level of detail l samples, and the lanes that mix both.
+  // The levels d1 (and d2) a level of detail l samples, and the lanes that mix both
+  // (without mipmaps l = 0: the base level alone).
   struct Levels {
     vint d1, d2;
     vmask two;
@@ -298,9 +297,9 @@ XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat 
     Levels r;
     const vfloat fl = floor(l);
     // l <= 0 magnifies (the base level); the selects take each compare once.
-    r.d1 = mipmapped ? select(l <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl))) : vint(0);
+    r.d1 = select(l <= vfloat(0.0f), vint(0), select(vint(q) < to_int(fl), vint(q), to_int(fl)));
     r.d2 = select(vint(q) < r.d1 + vint(1), vint(q), r.d1 + vint(1));
-    r.two = mipmapped ? !(l <= vfloat(0.0f)) && !(r.d1 == r.d2) && !(l >= vfloat(float(q))) : vmask(false);
+    r.two = !(l <= vfloat(0.0f)) && !(r.d1 == r.d2) && !(l >= vfloat(float(q)));
     return r;
   };
   // The footprints at lv's levels, filtered into out and (both) c2. Two levels are worked
@@ -326,7 +325,7 @@ XH_INLINE void sample_channels(const Sampler2D* const (&s)[N], vfloat u, vfloat 
   // The footprints start from the guessed levels while lambda is being worked out; where
   // the guess picked other levels (lambda within about 0.004 of an integer), they are
   // taken again from lambda's. Either way every lane filters lambda's levels.
-  if (!mipmapped) {  // the base level only, whatever lambda is
+  if (!mipmapped) {  // the base level alone, whatever lambda is
     at_levels(levels(vfloat(0.0f)), false);
     return;
   }
@@ -371,8 +370,13 @@ XH_INLINE void sample_chosen(const Sampler2D* const (&s)[N], vfloat u, vfloat v,
   for (int j = 0; j < M; ++j) {
     tex[j] = which[j] >> 2;
     shift[j] = (which[j] & vint(3)) << 3;
+  }
+  XH_UNROLL
+  for (int k = 0; k < N; ++k) {
+    vmask takes(false);
     XH_UNROLL
-    for (int k = 0; k < N; ++k) used |= any(tex[j] == vint(k)) ? 1u << k : 0u;
+    for (int j = 0; j < M; ++j) takes = takes || tex[j] == vint(k);
+    if (any(takes)) used |= 1u << k;  // one fold of the lanes per texture
   }
   sample_channels<N, M>(s, u, v, lambda, out, [&](const vint (&t)[N][4], const Footprint& f, vfloat (&o)[M]) {
     // Each corner picked by value (a copy loop into `picked` first became a rep movsq).

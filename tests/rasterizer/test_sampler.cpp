@@ -39,6 +39,9 @@ struct Lcg {
   }
 };
 
+// Channel k (0..3: r, g, b, a) of a sample.
+float channel(const tvec4<float>& c, int k) { return k == 0 ? c.x : k == 1 ? c.y : k == 2 ? c.z : c.w; }
+
 TEST(Sampler, BilinearWeightsBetweenKnownTexels) {
   const MipTexture tex(r32f_row({0.0f, 1.0f, 4.0f, 10.0f}), false);
   Sampler2D s{&tex, {}};
@@ -364,7 +367,6 @@ TEST(Sampler, CoherentBlocksMatchTheReference) {
       for (int i = 0; i < kLanes; ++i) {
         const tvec2<float> u1(uv.x[i], uv.y[i]);
         const tvec4<float> ra = texture(sa, u1, du, dv), rb = texture(sb, u1, du, dv), ro = texture(so, u1, du, dv);
-        auto channel = [](const tvec4<float>& c, int k) { return k == 0 ? c.x : k == 1 ? c.y : k == 2 ? c.z : c.w; };
         for (int c = 0; c < 4; ++c) {
           ASSERT_EQ(std::bit_cast<uint32_t>(channel({one.x[i], one.y[i], one.z[i], one.w[i]}, c)),
                     std::bit_cast<uint32_t>(channel(ra, c)))
@@ -518,7 +520,6 @@ TEST(Sampler, MissedLevelGuessesMatchTheReference) {
         for (int i = 0; i < kLanes; ++i) {
           const tvec2<float> u1(uv.x[i], uv.y[i]);
           const tvec4<float> ra = texture(sa, u1, du, dv), rb = texture(sb, u1, du, dv);
-          auto channel = [](const tvec4<float>& c, int n) { return n == 0 ? c.x : n == 1 ? c.y : n == 2 ? c.z : c.w; };
           ASSERT_EQ(std::bit_cast<uint32_t>(one.x[i]), std::bit_cast<uint32_t>(ra.x)) << "level " << k << " eps " << eps;
           ASSERT_EQ(std::bit_cast<uint32_t>(one.w[i]), std::bit_cast<uint32_t>(ra.w)) << "level " << k << " eps " << eps;
           for (int j = 0; j < 2; ++j) {
