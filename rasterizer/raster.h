@@ -870,8 +870,24 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   RasterCounters counters;  // local: neighbouring tiles' counters share cache lines
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
-    for (uint32_t index : chunk.bins[tile]) {
-      const SetupTri& t = chunk.tris[index];
+    const std::vector<uint32_t>& bin = chunk.bins[tile];
+    const size_t count = bin.size();
+    for (size_t i = 0; i < count; ++i) {
+      // The records and vertices were written by setup and the vertex stage on any worker,
+      // often the other core: requested ahead, the record four triangles on (its three
+      // lines) and the varyings of the one two on, instead of at first use.
+      if (i + 4 < count) {
+        const char* p = reinterpret_cast<const char*>(&chunk.tris[bin[i + 4]]);
+        __builtin_prefetch(p);
+        __builtin_prefetch(p + 64);
+        __builtin_prefetch(p + sizeof(SetupTri) - 1);
+      }
+      if (i + 2 < count) {
+        const SetupTri& u = chunk.tris[bin[i + 2]];
+        const size_t stride = static_cast<size_t>(sp.stride);
+        for (int k = 0; k < 3; ++k) __builtin_prefetch(job.pt + u.v[k] * stride + 4);
+      }
+      const SetupTri& t = chunk.tris[bin[i]];
       switch (t.kind) {
         case PrimKind::triangle: raster_triangle<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
         case PrimKind::line: raster_line<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;

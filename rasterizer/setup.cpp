@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cpuid.h>
 #include <cstring>
 
 namespace xh {
@@ -51,6 +52,20 @@ inline Clip intersect(const Clip& in, const Clip& out, double din, double dout) 
   const double t = din / (din - dout);
   return {in.x + t * (out.x - in.x), in.y + t * (out.y - in.y), in.z + t * (out.z - in.z),
           in.w + t * (out.w - in.w)};
+}
+
+// Requests the cache line at p for writing (PREFETCHW where the processor has it: CPUID
+// 0x80000001 ECX bit 8, AMD's and Intel's since Broadwell; a read prefetch elsewhere).
+inline bool cpu_has_prefetchw() {
+  static const bool has = [] {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    return __get_cpuid(0x80000001u, &a, &b, &c, &d) && (c >> 8 & 1u);
+  }();
+  return has;
+}
+inline void prefetch_for_write(const void* p) {
+  if (cpu_has_prefetchw()) asm volatile("prefetchw %0" ::"m"(*static_cast<const char*>(p)));
+  else __builtin_prefetch(p, 1);
 }
 
 inline int64_t floor_div(int64_t a, int64_t b) {
@@ -308,6 +323,19 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  // The records a chunk appends were read in the last frame's tile phase by whichever
+  // worker drew each tile, so their lines are mostly shared with the other core, and a
+  // store to a shared line waits for the other copy to be invalidated: with the store
+  // queue full of such stores setup stalled (the teapot at 512x512, 2 threads: 0.51 ms
+  // against 0.36 in a sitting where the cores' copies cost less). Asking for the lines of
+  // the record four ahead overlaps those waits; the vector keeps its capacity from frame
+  // to frame, so those slots are allocated memory.
+  if (const size_t ahead = chunk.tris.size() + 4; ahead < chunk.tris.capacity()) {
+    const char* p = reinterpret_cast<const char*>(chunk.tris.data() + ahead);
+    prefetch_for_write(p);
+    prefetch_for_write(p + 64);
+    prefetch_for_write(p + sizeof(SetupTri) - 1);
+  }
   const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode, c2 = win[r2].outcode;
   // Non-finite positions have no defined window position: the primitive is dropped, as
   // one entirely outside one plane is.
