@@ -165,6 +165,7 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
         case PrimitiveClass::points: setup_point(pt, win, list.verts[p], id, sp, chunk); break;
       }
     }
+    finish_chunk(sp, chunk);
   });
 }
 

@@ -396,7 +396,8 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   last_.primitives_out = list.count;
   const auto t2 = clock::now();
 
-  const SetupParams sp = make_setup_params(state, width, height, out_stride);
+  SetupParams sp = make_setup_params(state, width, height, out_stride);
+  sp.wide = isa_ == Isa::avx512;
   setup_phase(list, pt, vlo, vhi, sp);
   const auto t3 = clock::now();
 

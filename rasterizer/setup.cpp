@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cpuid.h>
 #include <cstring>
+#include <limits>
+
+#include "rasterizer/simd.h"
 
 namespace xh {
 
@@ -88,13 +91,151 @@ inline WinVertex project(const Clip& v, const SetupParams& sp) {
   return r;
 }
 
-// The original triangle, for the interpolation planes (setup.h): homogeneous window
-// coordinates of its vertices, their NDC-homogeneous z, their w.
+// The original triangle, for the interpolation planes (setup.h): its post-transform
+// vertices (clip position first) and their indices.
 struct Source {
-  double hx[3], hy[3], w[3], z[3];
+  const float* pos[3];
   uint32_t v[3];
   uint32_t prim_id;
 };
+
+// The planes of a batch's lanes (setup.h), before they are rounded to float.
+struct PlaneLanes {
+  static constexpr int L = PlaneBatch::kLanes;
+  double a1[3][L], a2[3][L], q[3][L], z[3][L];  // {o, x, y} of each plane
+  bool ok[L];  // false: degenerate (the triangle's plane passes through the eye)
+};
+
+// Interpolation planes, relative to the centre of pixel (x0, y0): rows of the inverse of
+// M = [h0 h1 h2], h_i = (hx_i - ox w_i, hy_i - oy w_i, w_i) with (hx_i, hy_i) = (X w, Y w)
+// the homogeneous window coordinates of vertex i, are the planes of a_i = b_i / w over
+// (dx, dy, 1). All lanes at once in vectors of eight doubles; every lane takes the steps
+// of the one-triangle formula in its order (no FMA: -ffp-contract=off), so the same bits.
+typedef double v8d __attribute__((vector_size(64)));
+typedef float v8f __attribute__((vector_size(32)));
+typedef int64_t v8l __attribute__((vector_size(64)));
+XH_INLINE v8d lanes(const float (&a)[PlaneBatch::kLanes]) {
+  v8f f;
+  std::memcpy(&f, a, sizeof(f));
+  return __builtin_convertvector(f, v8d);
+}
+XH_INLINE void store_lanes(double (&a)[PlaneBatch::kLanes], v8d v) { std::memcpy(a, &v, sizeof(v)); }
+XH_INLINE void plane_lanes_body(const PlaneBatch& b, const SetupParams& sp, PlaneLanes& out) {
+  constexpr int L = PlaneBatch::kLanes;
+  static_assert(L == 8);
+  const double cx = sp.vp_x + sp.vp_w * 0.5, sx = sp.vp_w * 0.5;
+  const double cy = sp.vp_y + sp.vp_h * 0.5, sy = sp.vp_h * 0.5;
+  const double zs = (sp.depth_far - sp.depth_near) * 0.5, zo = (sp.depth_near + sp.depth_far) * 0.5;
+  const v8d ox = lanes(b.ox), oy = lanes(b.oy);
+  v8d h[3][3];
+  for (int i = 0; i < 3; ++i) {
+    // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
+    const v8d x = lanes(b.x[i]), y = lanes(b.y[i]), w = lanes(b.w[i]);
+    const v8d hx = cx * w + sx * x, hy = cy * w + sy * y;
+    h[i][0] = hx - ox * w;
+    h[i][1] = hy - oy * w;
+    h[i][2] = w;
+  }
+  v8d row[3][3];
+  for (int i = 0; i < 3; ++i) {
+    const v8d* p = h[(i + 1) % 3];
+    const v8d* q = h[(i + 2) % 3];
+    row[i][0] = p[1] * q[2] - p[2] * q[1];
+    row[i][1] = p[2] * q[0] - p[0] * q[2];
+    row[i][2] = p[0] * q[1] - p[1] * q[0];
+  }
+  const v8d det = h[0][0] * row[0][0] + h[0][1] * row[0][1] + h[0][2] * row[0][2];
+  // Non-zero and finite (x - x is 0 exactly for finite x, NaN for infinities and NaN).
+  const v8l ok = ((det > 0.0) | (det < 0.0)) & ((det - det) == 0.0);
+  for (int l = 0; l < L; ++l) out.ok[l] = ok[l] != 0;
+  const v8d inv = 1.0 / det;
+  v8d pl[3][3];  // pl[i] = {o, x, y} of the plane of a_i
+  for (int i = 0; i < 3; ++i) {
+    pl[i][0] = row[i][2] * inv;
+    pl[i][1] = row[i][0] * inv;
+    pl[i][2] = row[i][1] * inv;
+  }
+  const v8d z0 = lanes(b.z[0]), z1 = lanes(b.z[1]), z2 = lanes(b.z[2]);
+  for (int k = 0; k < 3; ++k) {
+    store_lanes(out.a1[k], pl[1][k]);
+    store_lanes(out.a2[k], pl[2][k]);
+    store_lanes(out.q[k], pl[0][k] + pl[1][k] + pl[2][k]);
+    // NDC z = sum a_i z_i; window z = ndc * (f - n) / 2 + (n + f) / 2.
+    const v8d nz = pl[0][k] * z0 + pl[1][k] * z1 + pl[2][k] * z2;
+    store_lanes(out.z[k], k == 0 ? nz * zs + zo : nz * zs);
+  }
+}
+XH_FLATTEN void plane_lanes_generic(const PlaneBatch& b, const SetupParams& sp, PlaneLanes& out) {
+  plane_lanes_body(b, sp, out);
+}
+__attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void plane_lanes_avx512(const PlaneBatch& b,
+                                                                                        const SetupParams& sp,
+                                                                                        PlaneLanes& out) {
+  plane_lanes_body(b, sp, out);
+}
+
+// Appends t to the chunk and to the bins of the tiles it covers part of.
+void append_triangle(const SetupTri& t, const SetupParams& sp, Chunk& chunk) {
+  const uint32_t index = static_cast<uint32_t>(chunk.tris.size());
+  chunk.tris.push_back(t);
+  const int tx0 = t.x0 / kTileSize, tx1 = t.x1 / kTileSize;
+  const int ty0 = t.y0 / kTileSize, ty1 = t.y1 / kTileSize;
+  const bool one_tile = tx0 == tx1 && ty0 == ty1;
+  for (int ty = ty0; ty <= ty1; ++ty) {
+    for (int tx = tx0; tx <= tx1; ++tx) {
+      if (!one_tile) {
+        // Skip tiles the triangle's bounding box touches but the triangle does not: an
+        // edge whose best sample of the tile is still outside rejects the tile.
+        const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
+        const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
+        bool outside = false;
+        for (int k = 0; k < 3 && !outside; ++k) outside = edge_max(t, k, x0, y0, x1, y1) < 0;
+        if (outside) continue;
+      }
+      chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
+    }
+  }
+}
+
+// Computes the pending lanes' planes and appends them, in order; a degenerate one is
+// dropped as empty.
+void flush_planes(const SetupParams& sp, Chunk& chunk) {
+  PlaneBatch& b = chunk.pending;
+  if (b.n == 0) return;
+  PlaneLanes pl;
+  if (sp.wide) plane_lanes_avx512(b, sp, pl);
+  else plane_lanes_generic(b, sp, pl);
+  for (int l = 0; l < b.n; ++l) {
+    if (!pl.ok[l]) {
+      ++chunk.counters.empty;
+      continue;
+    }
+    SetupTri& t = b.tri[l];
+    double z0 = pl.z[0][l];
+    if (sp.polygon_offset) {
+      // GL 4.5 §14.6.5: o = m * factor + r * units, m the maximum depth slope, r the
+      // smallest resolvable difference; for a float depth buffer r = 2^(e - 23) with e the
+      // exponent of the primitive's largest depth (here: at its box's corners).
+      const double zx = pl.z[1][l], zy = pl.z[2][l];
+      const double m = std::max(std::abs(zx), std::abs(zy));
+      const double wx = t.x1 - t.x0, wy = t.y1 - t.y0;
+      const double zmax = std::max({std::abs(z0), std::abs(z0 + zx * wx), std::abs(z0 + zy * wy),
+                                    std::abs(z0 + zx * wx + zy * wy)});
+      int e = 0;
+      std::frexp(zmax, &e);  // zmax = f 2^e, f in [0.5, 1): the IEEE exponent is e - 1
+      const double r = zmax > 0.0 ? std::ldexp(1.0, e - 1 - 23) : std::ldexp(1.0, -149);
+      z0 += m * double(sp.offset_factor) + r * double(sp.offset_units);
+    }
+    for (int k = 0; k < 3; ++k) {
+      t.a1[k] = static_cast<float>(pl.a1[k][l]);
+      t.a2[k] = static_cast<float>(pl.a2[k][l]);
+      t.q[k] = static_cast<float>(pl.q[k][l]);
+      t.z[k] = static_cast<float>(k == 0 ? z0 : pl.z[k][l]);
+    }
+    append_triangle(t, sp, chunk);
+  }
+  b.n = 0;
+}
 
 // Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped). `source()`
 // gives the original triangle; it is asked for only once the piece is known to cover a
@@ -122,7 +263,9 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
   if (!ccw) std::swap(b, c);
   const WinVertex* v[3] = {&a, &b, &c};
 
-  SetupTri t;
+  // Built in the batch's next lane, which counts only once the piece is kept.
+  PlaneBatch& batch = chunk.pending;
+  SetupTri& t = batch.tri[batch.n];
   t.kind = PrimKind::triangle;
   const int32_t minX = std::min({a.X, b.X, c.X}), maxX = std::max({a.X, b.X, c.X});
   const int32_t minY = std::min({a.Y, b.Y, c.Y}), maxY = std::max({a.Y, b.Y, c.Y});
@@ -168,90 +311,21 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
     }
   }
   const Source& src = source();
-
-  // Interpolation planes, relative to the centre of pixel (x0, y0): rows of the inverse
-  // of M = [h0 h1 h2], h_i = (hx_i - ox w_i, hy_i - oy w_i, w_i), are the planes of
-  // a_i = b_i / w over (dx, dy, 1).
-  const double ox = t.ox(), oy = t.oy();
-  double h[3][3];
+  const int l = batch.n;
+  batch.ox[l] = t.ox();
+  batch.oy[l] = t.oy();
   for (int i = 0; i < 3; ++i) {
-    h[i][0] = src.hx[i] - ox * src.w[i];
-    h[i][1] = src.hy[i] - oy * src.w[i];
-    h[i][2] = src.w[i];
+    batch.x[i][l] = src.pos[i][0];
+    batch.y[i][l] = src.pos[i][1];
+    batch.z[i][l] = src.pos[i][2];
+    batch.w[i][l] = src.pos[i][3];
   }
-  auto cross = [](const double* p, const double* q, double* r) {
-    r[0] = p[1] * q[2] - p[2] * q[1];
-    r[1] = p[2] * q[0] - p[0] * q[2];
-    r[2] = p[0] * q[1] - p[1] * q[0];
-  };
-  double row[3][3];
-  cross(h[1], h[2], row[0]);
-  cross(h[2], h[0], row[1]);
-  cross(h[0], h[1], row[2]);
-  const double det = h[0][0] * row[0][0] + h[0][1] * row[0][1] + h[0][2] * row[0][2];
-  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) {  // degenerate through the eye
-    ++chunk.counters.empty;
-    return;
-  }
-  const double inv = 1.0 / det;
-  double pl[3][3];  // pl[i] = {o, x, y} of the plane of a_i
-  for (int i = 0; i < 3; ++i) {
-    pl[i][0] = row[i][2] * inv;
-    pl[i][1] = row[i][0] * inv;
-    pl[i][2] = row[i][1] * inv;
-  }
-  double zp[3], qp[3];
-  for (int k = 0; k < 3; ++k) {
-    qp[k] = pl[0][k] + pl[1][k] + pl[2][k];
-    // NDC z = sum a_i z_i; window z = ndc * (f - n) / 2 + (n + f) / 2.
-    const double nz = pl[0][k] * src.z[0] + pl[1][k] * src.z[1] + pl[2][k] * src.z[2];
-    zp[k] = nz * ((sp.depth_far - sp.depth_near) * 0.5);
-  }
-  zp[0] += (sp.depth_near + sp.depth_far) * 0.5;
-  if (sp.polygon_offset) {
-    // GL 4.5 §14.6.5: o = m * factor + r * units, m the maximum depth slope, r the
-    // smallest resolvable difference; for a float depth buffer r = 2^(e - 23) with e the
-    // exponent of the primitive's largest depth (here: at its box's corners).
-    const double m = std::max(std::abs(zp[1]), std::abs(zp[2]));
-    const double wx = t.x1 - t.x0, wy = t.y1 - t.y0;
-    const double zmax = std::max({std::abs(zp[0]), std::abs(zp[0] + zp[1] * wx),
-                                  std::abs(zp[0] + zp[2] * wy), std::abs(zp[0] + zp[1] * wx + zp[2] * wy)});
-    int e = 0;
-    std::frexp(zmax, &e);  // zmax = f 2^e, f in [0.5, 1): the IEEE exponent is e - 1
-    const double r = zmax > 0.0 ? std::ldexp(1.0, e - 1 - 23) : std::ldexp(1.0, -149);
-    zp[0] += m * double(sp.offset_factor) + r * double(sp.offset_units);
-  }
-  for (int k = 0; k < 3; ++k) {
-    t.a1[k] = static_cast<float>(pl[1][k]);
-    t.a2[k] = static_cast<float>(pl[2][k]);
-    t.q[k] = static_cast<float>(qp[k]);
-    t.z[k] = static_cast<float>(zp[k]);
-  }
-  t.w1 = static_cast<float>(src.w[1]);
-  t.w2 = static_cast<float>(src.w[2]);
+  t.w1 = src.pos[1][3];
+  t.w2 = src.pos[2][3];
   for (int k = 0; k < 3; ++k) t.v[k] = src.v[k];
   t.prim_id = src.prim_id;
   t.front = front;
-
-  const uint32_t index = static_cast<uint32_t>(chunk.tris.size());
-  chunk.tris.push_back(t);
-  const int tx0 = t.x0 / kTileSize, tx1 = t.x1 / kTileSize;
-  const int ty0 = t.y0 / kTileSize, ty1 = t.y1 / kTileSize;
-  const bool one_tile = tx0 == tx1 && ty0 == ty1;
-  for (int ty = ty0; ty <= ty1; ++ty) {
-    for (int tx = tx0; tx <= tx1; ++tx) {
-      if (!one_tile) {
-        // Skip tiles the triangle's bounding box touches but the triangle does not: an
-        // edge whose best sample of the tile is still outside rejects the tile.
-        const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
-        const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
-        bool outside = false;
-        for (int k = 0; k < 3 && !outside; ++k) outside = edge_max(t, k, x0, y0, x1, y1) < 0;
-        if (outside) continue;
-      }
-      chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
-    }
-  }
+  if (++batch.n == PlaneBatch::kLanes) flush_planes(sp, chunk);
 }
 
 }  // namespace
@@ -299,8 +373,11 @@ SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, i
   return sp;
 }
 
+void finish_chunk(const SetupParams& sp, Chunk& chunk) { flush_planes(sp, chunk); }
+
 void reset_chunk(Chunk& chunk, int tiles) {
   chunk.tris.clear();
+  chunk.pending.n = 0;
   chunk.counters = SetupCounters{};
   if (static_cast<int>(chunk.bins.size()) < tiles) chunk.bins.resize(tiles);
   for (int i = 0; i < tiles; ++i) chunk.bins[i].clear();
@@ -328,9 +405,10 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   // store to a shared line waits for the other copy to be invalidated: with the store
   // queue full of such stores setup stalled (the teapot at 512x512, 2 threads: 0.51 ms
   // against 0.36 in a sitting where the cores' copies cost less). Asking for the lines of
-  // the record four ahead overlaps those waits; the vector keeps its capacity from frame
-  // to frame, so those slots are allocated memory.
-  if (const size_t ahead = chunk.tris.size() + 4; ahead < chunk.tris.capacity()) {
+  // the record eight ahead (of the slot this triangle's record would take: the batch's
+  // records are appended together) overlaps those waits; the vector keeps its capacity
+  // from frame to frame, so those slots are allocated memory.
+  if (const size_t ahead = chunk.tris.size() + chunk.pending.n + 8; ahead < chunk.tris.capacity()) {
     const char* p = reinterpret_cast<const char*>(chunk.tris.data() + ahead);
     prefetch_for_write(p);
     prefetch_for_write(p + 64);
@@ -345,33 +423,19 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   }
 
   const int stride = sp.stride;
-  const uint32_t refs[3] = {r0, r1, r2};
   auto clips = [&] {
     return std::array<Clip, 3>{to_clip(pt + size_t(r0) * stride), to_clip(pt + size_t(r1) * stride),
                                to_clip(pt + size_t(r2) * stride)};
   };
-  auto make_source = [&](const std::array<Clip, 3>& p) {
-    Source src;
-    for (int i = 0; i < 3; ++i) {
-      // Homogeneous window coordinates: (X w, Y w) with X = vx + (x/w + 1) vw / 2.
-      src.hx[i] = (sp.vp_x + sp.vp_w * 0.5) * p[i].w + sp.vp_w * 0.5 * p[i].x;
-      src.hy[i] = (sp.vp_y + sp.vp_h * 0.5) * p[i].w + sp.vp_h * 0.5 * p[i].y;
-      src.w[i] = p[i].w;
-      src.z[i] = p[i].z;
-      src.v[i] = refs[i];
-    }
-    src.prim_id = prim_id;
-    return src;
-  };
-
+  const Source src{{pt + size_t(r0) * stride, pt + size_t(r1) * stride, pt + size_t(r2) * stride},
+                   {r0, r1, r2},
+                   prim_id};
   if ((c0 | c1 | c2) == 0) {
-    Source src;
-    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src = make_source(clips()); }, sp, chunk);
+    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src; }, sp, chunk);
     return;
   }
 
   const std::array<Clip, 3> p = clips();
-  const Source src = make_source(p);
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
   // Only positions are clipped: attributes come from the planes of the whole triangle.
   Clip buf[2][kMaxPolygon];

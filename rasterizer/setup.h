@@ -114,6 +114,22 @@ struct SetupCounters {
                               // or (boxes of up to 16 centres, tested exactly) inside itself
 };
 
+// Triangles whose interpolation planes are still to be computed (setup.cpp): up to eight
+// pieces with their edges, box and facing set up, and the clip-space positions of the
+// triangle each comes from. A piece's planes are a chain of some seventy dependent double
+// operations with a division in the middle, run for one triangle at a time before (setup
+// was 25% of the teapot's frame at 512x512). A batch runs its chains side by side as the
+// lanes of vectors, the same operations in the same order on each, so the same bits:
+// setup of the teapot at 512x512, 0.70 -> 0.57 ms on one thread, 0.42 -> 0.34 on two.
+struct PlaneBatch {
+  static constexpr int kLanes = 8;
+  SetupTri tri[kLanes];
+  float ox[kLanes] = {}, oy[kLanes] = {};  // tri[l].ox(), tri[l].oy()
+  // Clip position (x, y, z, w) of vertex i of the triangle lane l comes from.
+  float x[3][kLanes] = {}, y[3][kLanes] = {}, z[3][kLanes] = {}, w[3][kLanes] = {};
+  int n = 0;  // lanes in use
+};
+
 // Per chunk of primitives: its setup output and its bins. Reused from frame to frame
 // (vectors keep their capacity: no allocation per frame once warm). Each chunk on its own
 // cache lines: two workers set up neighbouring chunks at once, and every triangle writes
@@ -123,6 +139,7 @@ struct alignas(64) Chunk {
   std::vector<SetupTri> tris;
   SetupCounters counters;
   std::vector<std::vector<uint32_t>> bins;  // per tile: indices into tris, in order
+  PlaneBatch pending;  // triangles set up but for their planes: not yet in tris or bins
 };
 
 // Everything setup needs to know about the draw and the target.
@@ -140,6 +157,7 @@ struct SetupParams {
   double point_size = 1.0;  // pixels
   int stride = 4;           // floats per post-transform vertex: 4 (gl_Position) + varyings
   int tiles_x = 0, tiles_y = 0;
+  bool wide = false;  // compute plane batches with AVX-512 (the Renderer's Isa; same bits)
   // Guard-band clip planes in NDC: x <= gx1 w, x >= gx0 w, same for y.
   double gx0 = -1, gx1 = 1, gy0 = -1, gy1 = 1;
 };
@@ -160,9 +178,13 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
                       WinVertex* win);
 
 // Clips, sets up and bins one input triangle (post-transform vertices r0, r1, r2).
-// Appends 0..n SetupTris to `chunk`.
+// Appends 0..n SetupTris to `chunk`, in order, possibly later: a chunk's last pieces reach
+// its tris and bins at finish_chunk.
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
+// Sets up and bins the triangles still pending in `chunk` (chunk.pending): once, after the
+// chunk's last primitive.
+void finish_chunk(const SetupParams& sp, Chunk& chunk);
 
 // Clips, sets up and bins one line (r0 -> r1) or point (r).
 void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,

@@ -4,6 +4,7 @@ add_executable(crosshatch_tests
   rasterizer/test_fill_rules.cpp
   rasterizer/test_interpolation.cpp
   rasterizer/test_clipping.cpp
+  rasterizer/test_setup.cpp
   rasterizer/test_output_merge.cpp
   rasterizer/test_assembly.cpp
   rasterizer/test_determinism.cpp

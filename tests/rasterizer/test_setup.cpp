@@ -1,0 +1,161 @@
+// Setup's batches of interpolation planes (setup.h, PlaneBatch): a triangle's record and
+// bins do not depend on the batch it was set up in, nor on the instruction set the batch
+// ran with, and a degenerate triangle is dropped without moving the ones after it.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "rasterizer/setup.h"
+#include "rasterizer/simd.h"
+
+namespace xh::test {
+namespace {
+
+constexpr int kSize = 256;
+
+// Small random triangles over a kSize x kSize target, with a varying clip w (perspective),
+// projected as the Renderer would.
+struct Scene {
+  std::vector<float> pt;  // clip positions, 4 floats per vertex
+  std::vector<WinVertex> win;
+  SetupParams sp;
+};
+
+Scene make_scene(int triangles, uint32_t seed, bool offset) {
+  DrawState s;
+  s.viewport = {0, 0, kSize, kSize};
+  s.polygon_offset = offset;
+  s.offset_factor = 1.5f;
+  s.offset_units = 2.0f;
+  Scene sc;
+  sc.sp = make_setup_params(s, kSize, kSize, 4);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> centre(-0.9f, 0.9f), spread(-0.08f, 0.08f), w(0.5f, 2.0f), z(-0.9f, 0.9f);
+  for (int t = 0; t < triangles; ++t) {
+    const float cx = centre(rng), cy = centre(rng);
+    for (int k = 0; k < 3; ++k) {
+      const float ww = w(rng);
+      sc.pt.insert(sc.pt.end(), {(cx + spread(rng)) * ww, (cy + spread(rng)) * ww, z(rng) * ww, ww});
+    }
+  }
+  sc.win.resize(sc.pt.size() / 4);
+  project_vertices(sc.pt.data(), 0, sc.win.size(), sc.sp, sc.win.data());
+  return sc;
+}
+
+// Makes triangle t's planes degenerate while its window vertices stay a proper triangle:
+// three equal clip positions give three equal rows of M, so det = 0 exactly.
+void make_degenerate(Scene& sc, int t) {
+  for (int k = 1; k < 3; ++k) std::memcpy(&sc.pt[(3 * t + k) * 4], &sc.pt[3 * t * 4], 4 * sizeof(float));
+}
+
+// Every field a triangle's record defines (not the union's line fields or padding).
+void expect_same_record(const SetupTri& a, const SetupTri& b, const std::string& what) {
+  auto bits = [](float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return u;
+  };
+  EXPECT_EQ(a.kind, b.kind) << what;
+  EXPECT_EQ(a.front, b.front) << what;
+  EXPECT_EQ(a.prim_id, b.prim_id) << what;
+  EXPECT_EQ(a.x0, b.x0) << what;
+  EXPECT_EQ(a.y0, b.y0) << what;
+  EXPECT_EQ(a.x1, b.x1) << what;
+  EXPECT_EQ(a.y1, b.y1) << what;
+  EXPECT_EQ(bits(a.w1), bits(b.w1)) << what;
+  EXPECT_EQ(bits(a.w2), bits(b.w2)) << what;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.A[k], b.A[k]) << what;
+    EXPECT_EQ(a.B[k], b.B[k]) << what;
+    EXPECT_EQ(a.C[k], b.C[k]) << what;
+    EXPECT_EQ(a.v[k], b.v[k]) << what;
+    EXPECT_EQ(bits(a.a1[k]), bits(b.a1[k])) << what << " a1[" << k << "]";
+    EXPECT_EQ(bits(a.a2[k]), bits(b.a2[k])) << what << " a2[" << k << "]";
+    EXPECT_EQ(bits(a.q[k]), bits(b.q[k])) << what << " q[" << k << "]";
+    EXPECT_EQ(bits(a.z[k]), bits(b.z[k])) << what << " z[" << k << "]";
+  }
+}
+
+int tiles(const SetupParams& sp) { return sp.tiles_x * sp.tiles_y; }
+
+// All of the scene's triangles through one chunk.
+void setup_all(const Scene& sc, const SetupParams& sp, Chunk& chunk) {
+  reset_chunk(chunk, tiles(sp));
+  const int n = static_cast<int>(sc.win.size() / 3);
+  for (int t = 0; t < n; ++t) {
+    const uint32_t r = static_cast<uint32_t>(3 * t);
+    setup_triangle(sc.pt.data(), sc.win.data(), r, r + 1, r + 2, static_cast<uint32_t>(t), sp, chunk);
+  }
+  finish_chunk(sp, chunk);
+}
+
+// Each triangle of the scene alone in a chunk (a batch of one) against all of them in one
+// chunk (batches of eight, the degenerate ones in the middle of two of them).
+void expect_batches_match_singles(bool offset) {
+  constexpr int kTriangles = 45;
+  Scene sc = make_scene(kTriangles, offset ? 7u : 3u, offset);
+  make_degenerate(sc, 3);
+  make_degenerate(sc, 12);
+  Chunk all;
+  setup_all(sc, sc.sp, all);
+  EXPECT_EQ(all.counters.empty, kTriangles - all.tris.size() - all.counters.culled);
+  ASSERT_GE(all.tris.size(), 30u) << "too few triangles covered a pixel centre for the test to mean much";
+
+  std::vector<std::vector<uint32_t>> bins(tiles(sc.sp));  // prim ids per tile, from the singles
+  size_t next = 0, singles_empty = 0;
+  for (int t = 0; t < kTriangles; ++t) {
+    Chunk one;
+    reset_chunk(one, tiles(sc.sp));
+    const uint32_t r = static_cast<uint32_t>(3 * t);
+    setup_triangle(sc.pt.data(), sc.win.data(), r, r + 1, r + 2, static_cast<uint32_t>(t), sc.sp, one);
+    finish_chunk(sc.sp, one);
+    singles_empty += one.counters.empty;
+    if (t == 3 || t == 12) {
+      EXPECT_TRUE(one.tris.empty()) << "triangle " << t << " has degenerate planes and must be dropped";
+      EXPECT_EQ(one.counters.empty, 1u) << "triangle " << t;
+    }
+    if (one.tris.empty()) continue;
+    ASSERT_EQ(one.tris.size(), 1u);
+    ASSERT_LT(next, all.tris.size());
+    expect_same_record(all.tris[next], one.tris[0], "triangle " + std::to_string(t));
+    ++next;
+    for (int i = 0; i < tiles(sc.sp); ++i) {
+      if (!one.bins[i].empty()) bins[i].push_back(static_cast<uint32_t>(t));
+    }
+  }
+  EXPECT_EQ(next, all.tris.size());
+  EXPECT_EQ(singles_empty, all.counters.empty);
+  for (int i = 0; i < tiles(sc.sp); ++i) {
+    std::vector<uint32_t> ids;
+    for (uint32_t index : all.bins[i]) ids.push_back(all.tris[index].prim_id);
+    EXPECT_EQ(ids, bins[i]) << "bin of tile " << i;
+  }
+}
+
+TEST(Setup, BatchedPlanesMatchOneTriangleAtATime) { expect_batches_match_singles(false); }
+TEST(Setup, BatchedPlanesMatchOneTriangleAtATimeWithPolygonOffset) { expect_batches_match_singles(true); }
+
+TEST(Setup, PlaneBatchesGiveTheSameBitsOnEitherInstructionSet) {
+  if (!cpu_has_avx512()) {
+    GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): only the generic batches can run here";
+  }
+  Scene sc = make_scene(61, 11u, true);
+  make_degenerate(sc, 9);
+  SetupParams generic = sc.sp, wide = sc.sp;
+  generic.wide = false;
+  wide.wide = true;
+  Chunk a, b;
+  setup_all(sc, generic, a);
+  setup_all(sc, wide, b);
+  ASSERT_EQ(a.tris.size(), b.tris.size());
+  ASSERT_GE(a.tris.size(), 40u);
+  for (size_t i = 0; i < a.tris.size(); ++i) expect_same_record(a.tris[i], b.tris[i], "record " + std::to_string(i));
+  EXPECT_EQ(a.counters.empty, b.counters.empty);
+  EXPECT_EQ(a.bins, b.bins);
+}
+
+}  // namespace
+}  // namespace xh::test
