@@ -565,8 +565,9 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
     // 16 lanes. The common cases of a post pass are inline: the lanes are one 4x4 block of
     // texels inside the level (a fragment block reading at a constant offset), so four
     // row loads replace the gather; or they all lie in one 4x4 window (an upscale), so the
-    // window's rows and one lane shuffle do. Everything else (edges, scattered coordinates,
-    // other formats) goes out of line to texel_fetch_lanes. All compute each lane with the
+    // window's rows and one lane shuffle do; or they are RGBA8 texels inside the level, read
+    // one by one. Everything else (edges, other formats) goes out of line to
+    // texel_fetch_lanes. All compute each lane with the
     // same float operations as texel_fetch (c / 255 per unorm channel), so every path
     // agrees bit for bit.
     if (s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
@@ -585,6 +586,19 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
         vint idx;
         if (dx >= -3 && dx <= 3 && dy >= -3 && dy <= 3 && sampler_detail::in_window(t, x, y, at, idx)) {
           return sampler_detail::fetch_window(t, at, idx);
+        }
+        // RGBA8 lanes anywhere inside the level (pixelation's block means, 9 texels apart):
+        // 16 loads in line. Out of line, the call spilled every live vector of the
+        // caller's loop around each fetch (the means' 81 fetches a block: 2.04 -> 1.69 ms
+        // at 1080p on 2 threads, bench_post). Outside lanes still go out of line.
+        if (t.format() == Format::rgba8 &&
+            is_zero((x | y | (vint(t.width() - 1) - x) | (vint(t.height() - 1) - y)) & vint(INT32_MIN))) {
+          const vint a = y * vint(t.pitch()) + x;
+          const uint32_t* p = t.texels<uint32_t>();
+          vint v;
+          XH_UNROLL
+          for (int l = 0; l < kLanes; ++l) v.set(l, static_cast<int32_t>(p[lane(a, l)]));
+          return unpack_rgba8(v);
         }
       }
     }

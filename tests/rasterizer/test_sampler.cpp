@@ -451,6 +451,20 @@ TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
 // texelFetch where the 16 lanes are not one block but lie in a 4x4 window (pixelation's
 // upscale: the window path), and where they do not (lane 0 not the window's corner, lanes
 // outside the level): every lane the reference's bits, for each format a post pass reads.
+// texelFetch's 16 lanes at (x, y) against texel_fetch lane by lane, bit for bit.
+void expect_lanes_fetch_like_the_reference(const Sampler2D& s, const MipTexture& view, const vint& x, const vint& y,
+                                           int format, int round) {
+  const tvec4<vfloat> got = texelFetch<vfloat>(s, x, y, 0);
+  for (int i = 0; i < 16; ++i) {
+    const glm::vec4 e = texel_fetch(view, x[i], y[i], 0);
+    const float g[4] = {got.x[i], got.y[i], got.z[i], got.w[i]};
+    for (int c = 0; c < 4; ++c) {
+      ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
+          << format << " round " << round << " lane " << i << " at " << x[i] << "," << y[i];
+    }
+  }
+}
+
 TEST(Sampler, WindowFetchMatchesTheReference) {
   const int w = 13, h = 9;
   for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
@@ -468,15 +482,38 @@ TEST(Sampler, WindowFetchMatchesTheReference) {
         x.set(i, x0 + (corner ? 0 : int(next() >> 8) % 4));
         y.set(i, y0 + (corner ? 0 : int(next() >> 8) % 4));
       }
-      const tvec4<vfloat> got = texelFetch<vfloat>(s, x, y, 0);
+      expect_lanes_fetch_like_the_reference(s, view, x, y, int(f), round);
+      if (HasFatalFailure()) return;
+    }
+  }
+}
+
+// Lanes scattered over the level (pixelation's block means read texels 9 apart): RGBA8
+// lanes all inside are read in line, the rest out of line; both must give texel_fetch's
+// bits. Every third round puts one lane just outside an edge, for the out-of-line path.
+TEST(Sampler, ScatteredFetchMatchesTheReference) {
+  const int w = 37, h = 29;
+  for (Format f : {Format::rgba8, Format::r32f}) {
+    uint32_t seed = 11;
+    const Texture t = random_texels(f, w, h, seed);
+    auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
+    const MipTexture view = MipTexture::view(t);
+    const Sampler2D s{&view, {}};
+    for (int round = 0; round < 300; ++round) {
+      vint x, y;
       for (int i = 0; i < 16; ++i) {
-        const glm::vec4 e = texel_fetch(view, x[i], y[i], 0);
-        const float g[4] = {got.x[i], got.y[i], got.z[i], got.w[i]};
-        for (int c = 0; c < 4; ++c) {
-          ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
-              << int(f) << " round " << round << " lane " << i << " at " << x[i] << "," << y[i];
-        }
+        x.set(i, int(next() >> 8) % w);
+        y.set(i, int(next() >> 8) % h);
       }
+      if (round % 3 == 0) {
+        const int i = int(next() >> 8) % 16, side = int(next() >> 8) % 4;
+        if (side == 0) x.set(i, -1);
+        if (side == 1) x.set(i, w);
+        if (side == 2) y.set(i, -1);
+        if (side == 3) y.set(i, h);
+      }
+      expect_lanes_fetch_like_the_reference(s, view, x, y, int(f), round);
+      if (HasFatalFailure()) return;
     }
   }
 }
