@@ -174,27 +174,33 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void plane_lanes
   plane_lanes_body(b, sp, out);
 }
 
-// Appends t to the chunk and to the bins of the tiles it covers part of.
-void append_triangle(const SetupTri& t, const SetupParams& sp, Chunk& chunk) {
+// Appends t to the chunk and to the bins of the tiles its box touches; `keep(tx, ty)`
+// may reject a tile.
+template <class Keep>
+void bin(const SetupTri& t, const SetupParams& sp, Chunk& chunk, Keep keep) {
   const uint32_t index = static_cast<uint32_t>(chunk.tris.size());
   chunk.tris.push_back(t);
-  const int tx0 = t.x0 / kTileSize, tx1 = t.x1 / kTileSize;
-  const int ty0 = t.y0 / kTileSize, ty1 = t.y1 / kTileSize;
-  const bool one_tile = tx0 == tx1 && ty0 == ty1;
-  for (int ty = ty0; ty <= ty1; ++ty) {
-    for (int tx = tx0; tx <= tx1; ++tx) {
-      if (!one_tile) {
-        // Skip tiles the triangle's bounding box touches but the triangle does not: an
-        // edge whose best sample of the tile is still outside rejects the tile.
-        const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
-        const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
-        bool outside = false;
-        for (int k = 0; k < 3 && !outside; ++k) outside = edge_max(t, k, x0, y0, x1, y1) < 0;
-        if (outside) continue;
-      }
-      chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
+  for (int ty = t.y0 / kTileSize; ty <= t.y1 / kTileSize; ++ty) {
+    for (int tx = t.x0 / kTileSize; tx <= t.x1 / kTileSize; ++tx) {
+      if (keep(tx, ty)) chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
     }
   }
+}
+
+// Appends a triangle to the chunk and to the bins of the tiles it covers part of.
+void append_triangle(const SetupTri& t, const SetupParams& sp, Chunk& chunk) {
+  const bool one_tile = t.x0 / kTileSize == t.x1 / kTileSize && t.y0 / kTileSize == t.y1 / kTileSize;
+  bin(t, sp, chunk, [&](int tx, int ty) {
+    if (one_tile) return true;
+    // Skip tiles the triangle's bounding box touches but the triangle does not: an edge
+    // whose best sample of the tile is still outside rejects the tile.
+    const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
+    const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
+    for (int k = 0; k < 3; ++k) {
+      if (edge_max(t, k, x0, y0, x1, y1) < 0) return false;
+    }
+    return true;
+  });
 }
 
 // Computes the pending lanes' planes and appends them, in order; a degenerate one is
@@ -211,7 +217,7 @@ void flush_planes(const SetupParams& sp, Chunk& chunk) {
       continue;
     }
     SetupTri& t = b.tri[l];
-    double z0 = pl.z[0][l];
+    double& z0 = pl.z[0][l];
     if (sp.polygon_offset) {
       // GL 4.5 §14.6.5: o = m * factor + r * units, m the maximum depth slope, r the
       // smallest resolvable difference; for a float depth buffer r = 2^(e - 23) with e the
@@ -230,20 +236,19 @@ void flush_planes(const SetupParams& sp, Chunk& chunk) {
       t.a1[k] = static_cast<float>(pl.a1[k][l]);
       t.a2[k] = static_cast<float>(pl.a2[k][l]);
       t.q[k] = static_cast<float>(pl.q[k][l]);
-      t.z[k] = static_cast<float>(k == 0 ? z0 : pl.z[k][l]);
+      t.z[k] = static_cast<float>(pl.z[k][l]);
     }
     append_triangle(t, sp, chunk);
   }
   b.n = 0;
 }
 
-// Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped). `source()`
-// gives the original triangle; it is asked for only once the piece is known to cover a
-// pixel centre, so that culled and empty triangles (more than half of a dense mesh's)
-// never read their clip-space vertices.
-template <class GetSource>
-void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
-                 const SetupParams& sp, Chunk& chunk) {
+// Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped) of the
+// original triangle `src`. Its clip-space vertices are read only once the piece is known
+// to cover a pixel centre, so culled and empty triangles (more than half of a dense
+// mesh's) never read them.
+void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src, const SetupParams& sp,
+                 Chunk& chunk) {
   const WinVertex a = pa;
   WinVertex b = pb, c = pc;
   int64_t area2 = int64_t(b.X - a.X) * (c.Y - a.Y) - int64_t(c.X - a.X) * (b.Y - a.Y);
@@ -310,7 +315,6 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, GetSource&& source,
       return;
     }
   }
-  const Source& src = source();
   const int l = batch.n;
   batch.ox[l] = t.ox();
   batch.oy[l] = t.oy();
@@ -423,19 +427,15 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   }
 
   const int stride = sp.stride;
-  auto clips = [&] {
-    return std::array<Clip, 3>{to_clip(pt + size_t(r0) * stride), to_clip(pt + size_t(r1) * stride),
-                               to_clip(pt + size_t(r2) * stride)};
-  };
   const Source src{{pt + size_t(r0) * stride, pt + size_t(r1) * stride, pt + size_t(r2) * stride},
                    {r0, r1, r2},
                    prim_id};
   if ((c0 | c1 | c2) == 0) {
-    setup_piece(win[r0], win[r1], win[r2], [&]() -> const Source& { return src; }, sp, chunk);
+    setup_piece(win[r0], win[r1], win[r2], src, sp, chunk);
     return;
   }
 
-  const std::array<Clip, 3> p = clips();
+  const std::array<Clip, 3> p{to_clip(src.pos[0]), to_clip(src.pos[1]), to_clip(src.pos[2])};
   // Sutherland-Hodgman against the planes some vertex is outside of, in a fixed order.
   // Only positions are clipped: attributes come from the planes of the whole triangle.
   Clip buf[2][kMaxPolygon];
@@ -471,7 +471,7 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   ++chunk.counters.clipped;
   // The clipped polygon is convex: a fan from its first vertex.
   for (int i = 1; i + 1 < n; ++i) {
-    setup_piece(w[0], w[i], w[i + 1], [&]() -> const Source& { return src; }, sp, chunk);
+    setup_piece(w[0], w[i], w[i + 1], src, sp, chunk);
   }
 }
 
@@ -486,19 +486,6 @@ inline double window_z(double ndc_z, const SetupParams& sp) {
 // Pixel centres X * 256 + 128 inside [lo, hi] (sub-pixel units): first and last pixel.
 inline int32_t first_centre(int64_t lo) { return static_cast<int32_t>(floor_div(lo - kSubpixels / 2 + kSubpixels - 1, kSubpixels)); }
 inline int32_t last_centre(int64_t hi) { return static_cast<int32_t>(floor_div(hi - kSubpixels / 2, kSubpixels)); }
-
-// Appends t to the chunk and to the bins of the tiles its box touches; `keep(tx, ty)`
-// may reject a tile.
-template <class Keep>
-void bin(const SetupTri& t, const SetupParams& sp, Chunk& chunk, Keep keep) {
-  const uint32_t index = static_cast<uint32_t>(chunk.tris.size());
-  chunk.tris.push_back(t);
-  for (int ty = t.y0 / kTileSize; ty <= t.y1 / kTileSize; ++ty) {
-    for (int tx = t.x0 / kTileSize; tx <= t.x1 / kTileSize; ++tx) {
-      if (keep(tx, ty)) chunk.bins[static_cast<size_t>(ty) * sp.tiles_x + tx].push_back(index);
-    }
-  }
-}
 
 }  // namespace
 
