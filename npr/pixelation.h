@@ -55,14 +55,21 @@ struct PixelationMean {
     const glm::ivec2 size = textureSize(image, 0);
     const int_t<T> bx = pixel_index(gl.gl_FragCoord.x) * int_t<T>(pixelSize);
     const int_t<T> by = pixel_index(gl.gl_FragCoord.y) * int_t<T>(pixelSize);
+    // texelFetch(image, ivec2(bx + i, by + j), 0), read a row of the block's cells at a time
+    // where they lie inside the image (sampler.h).
+    const TexelCells<T> cells = texelCells<T>(image, bx, by, pixelSize, 0);
+    // bx + i < size.x is 1 when clamp(size.x - bx - i, 0, 1) is: an integer in floats
+    // (exact below 2^24). Written as selects of 1 and 0 (or compares of ints), the tests
+    // were folded into one mask of two compares from different loops, which GCC lowers to
+    // 16 scalar compares and branches each (the mean pass took 1.5 times as long).
+    const T left_x = to_float(int_t<T>(size.x) - bx), left_y = to_float(int_t<T>(size.y) - by);
     tvec4<T> sum(T(0.0f));
     T count(0.0f);
     for (int j = 0; j < pixelSize; ++j) {
-      const T in_y = select(by + int_t<T>(j) < int_t<T>(size.y), T(1.0f), T(0.0f));
+      const T in_y = clamp(left_y - float(j), 0.0f, 1.0f);
       for (int i = 0; i < pixelSize; ++i) {
-        // Inside when both are 1: a product, not a combined mask (see simd.h, is_zero).
-        const T inside = in_y * select(bx + int_t<T>(i) < int_t<T>(size.x), T(1.0f), T(0.0f));
-        sum = sum + texelFetch<T>(image, bx + int_t<T>(i), by + int_t<T>(j), 0) * inside;
+        const T inside = in_y * clamp(left_x - float(i), 0.0f, 1.0f);  // 1 inside the image, else 0
+        sum = sum + cells.fetch(i, j) * inside;
         count = count + inside;
       }
     }

@@ -606,6 +606,74 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
   }
 }
 
+// texelFetch(s, ivec2(x + i, y + j), lod) for the texels (i, j) of every lane's cell, where
+// the lanes are the lower-left corners of a 4x4 grid of n x n cells: lane 4 * row + col at
+// (x0 + n col, y0 + n row). Pixelation's block means read every texel of each lane's cell so.
+// Where the grid lies inside an RGBA8 level and n <= 10, fetch(i, j) reads each lane row's
+// texels with two 16-texel loads from (x0 + i, y0 + n row + j) and takes its four lanes, n
+// apart, with one two-register permute: 8 loads and 7 shuffles, where texelFetch's
+// scattered case took each lane's address out of the vectors and loaded it alone (81 such
+// fetches a block of means). The same texels through the same conversion: the same bits.
+// Every other case is texelFetch itself.
+template <class T>
+struct TexelCells {
+  const Sampler2D* s = nullptr;
+  int_t<T> x, y;
+  int lod = 0;
+  const int32_t* base = nullptr;  // the grid's texel (x0, y0), when the fast case holds
+  ptrdiff_t row_step = 0;         // n rows, in texels
+  int pitch = 0;
+  simd_detail::v16i pick = {};    // lane (col) of each row: texel n col of its 32
+
+  XH_INLINE tvec4<T> fetch(int i, int j) const {
+    if constexpr (!std::is_same_v<T, float>) {
+      if (base) {
+        using simd_detail::v16i;
+        const int32_t* p = base + ptrdiff_t(j) * pitch + i;
+        v16i r[4];
+        for (int k = 0; k < 4; ++k, p += row_step) {
+          v16i a, b;
+          std::memcpy(&a, p, sizeof(a));
+          std::memcpy(&b, p + kLanes, sizeof(b));
+          r[k] = __builtin_shuffle(a, b, pick);
+        }
+        // Lanes 4k ... 4k + 3 from row k.
+        const v16i lo = __builtin_shufflevector(r[0], r[1], 0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 12, 13, 14, 15);
+        const v16i hi = __builtin_shufflevector(r[2], r[3], 0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 16, 17, 18, 19);
+        return unpack_rgba8(vint(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 24, 25, 26, 27, 28, 29, 30, 31)));
+      }
+    }
+    return texelFetch<T>(*s, x + int_t<T>(i), y + int_t<T>(j), lod);
+  }
+};
+template <class T>
+XH_INLINE TexelCells<T> texelCells(const Sampler2D& s, const int_t<T>& x, const int_t<T>& y, int n, int lod) {
+  TexelCells<T> c;
+  c.s = &s;
+  c.x = x;
+  c.y = y;
+  c.lod = lod;
+  if constexpr (!std::is_same_v<T, float>) {
+    if (n >= 1 && n <= 10 && s.texture && !s.texture->empty() && lod >= 0 && lod < s.texture->levels()) {
+      const Texture& t = s.texture->level(lod);
+      const int x0 = lane(x, 0), y0 = lane(y, 0);
+      // Every cell inside the level, and the last row's 32 texels inside the storage
+      // (the loads run up to 31 - n texels past a row's cells, into the next row or
+      // the padding, and those lanes are never taken).
+      const int64_t last = (int64_t(y0) + 4 * n - 1) * t.pitch() + x0 + n - 1 + 2 * kLanes;
+      if (t.format() == Format::rgba8 && x0 >= 0 && y0 >= 0 && x0 + 4 * n <= t.width() && y0 + 4 * n <= t.height() &&
+          last <= int64_t(t.pitch()) * t.storage_rows() &&
+          is_zero((x - vint(x0) - vint(kBlockX) * n) | (y - vint(y0) - vint(kBlockY) * n))) {
+        c.base = reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + ptrdiff_t(y0) * t.pitch() + x0;
+        c.pitch = t.pitch();
+        c.row_step = ptrdiff_t(n) * t.pitch();
+        c.pick = kBlockX * n;
+      }
+    }
+  }
+  return c;
+}
+
 // textureSize(sampler, lod); (0, 0) for an incomplete texture or a missing level.
 inline glm::ivec2 textureSize(const Sampler2D& s, int lod) {
   if (!s.texture || s.texture->empty() || lod < 0 || lod >= s.texture->levels()) return glm::ivec2(0);

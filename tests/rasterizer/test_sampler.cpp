@@ -409,6 +409,18 @@ Texture random_texels(Format f, int w, int h, uint32_t& seed) {
   return t;
 }
 
+// random_texels as a sampled level: the texture, its view, a sampler of it, and the LCG
+// that made it, for the tests to draw lane positions from.
+struct RandomLevel {
+  uint32_t seed;
+  Texture t;
+  MipTexture view;
+  Sampler2D s;
+  RandomLevel(Format f, int w, int h, uint32_t seed0)
+      : seed(seed0), t(random_texels(f, w, h, seed)), view(MipTexture::view(t)), s{&view, {}} {}
+  uint32_t next() { return seed = seed * 1664525u + 1013904223u; }
+};
+
 // texelFetch3x3 against nine clamped texelFetch calls, each lane through the float
 // reference, bit for bit: blocks inside the level (the fast path), blocks on every border,
 // scattered lanes, for each format a post pass reads.
@@ -468,11 +480,10 @@ void expect_lanes_fetch_like_the_reference(const Sampler2D& s, const MipTexture&
 TEST(Sampler, WindowFetchMatchesTheReference) {
   const int w = 13, h = 9;
   for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
-    uint32_t seed = 7;
-    const Texture t = random_texels(f, w, h, seed);
-    auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
-    const MipTexture view = MipTexture::view(t);
-    const Sampler2D s{&view, {}};
+    RandomLevel level(f, w, h, 7);
+    const MipTexture& view = level.view;
+    const Sampler2D& s = level.s;
+    auto next = [&] { return level.next(); };
     for (int round = 0; round < 400; ++round) {
       const int x0 = int(next() >> 8) % (w + 4) - 2, y0 = int(next() >> 8) % (h + 4) - 2;
       vint x, y;
@@ -494,11 +505,10 @@ TEST(Sampler, WindowFetchMatchesTheReference) {
 TEST(Sampler, ScatteredFetchMatchesTheReference) {
   const int w = 37, h = 29;
   for (Format f : {Format::rgba8, Format::r32f}) {
-    uint32_t seed = 11;
-    const Texture t = random_texels(f, w, h, seed);
-    auto next = [&] { return seed = seed * 1664525u + 1013904223u; };
-    const MipTexture view = MipTexture::view(t);
-    const Sampler2D s{&view, {}};
+    RandomLevel level(f, w, h, 11);
+    const MipTexture& view = level.view;
+    const Sampler2D& s = level.s;
+    auto next = [&] { return level.next(); };
     for (int round = 0; round < 300; ++round) {
       vint x, y;
       for (int i = 0; i < 16; ++i) {
@@ -515,6 +525,56 @@ TEST(Sampler, ScatteredFetchMatchesTheReference) {
       expect_lanes_fetch_like_the_reference(s, view, x, y, int(f), round);
       if (HasFatalFailure()) return;
     }
+  }
+}
+
+// texelCells (pixelation's block means): the grids of n x n cells that lie inside an RGBA8
+// level are read a row of cells at a time, the rest (cells across an edge, n > 10, other
+// formats, lanes that are not a grid) through texelFetch; every texel (i, j) of every
+// lane's cell must have texel_fetch's bits. The level is 100 x 88 (no padding texels or
+// rows), so grids at the right edge read into the next row, and those at the top up to
+// the end of the storage, which the fast case must not pass.
+TEST(Sampler, CellFetchMatchesTheReference) {
+  const int w = 100, h = 88;
+  for (Format f : {Format::rgba8, Format::r32f}) {
+    RandomLevel level(f, w, h, 5);
+    const MipTexture& view = level.view;
+    const Sampler2D& s = level.s;
+    auto next = [&] { return level.next(); };
+    int fast = 0;
+    for (int round = 0; round < 240; ++round) {
+      const int n = 1 + round % 12;
+      // Most grids inside, some against the right or top edge (the last texel column or
+      // row of the cells at the edge), some across it.
+      int x0 = int(next() >> 8) % std::max(1, w - 4 * n + 1), y0 = int(next() >> 8) % std::max(1, h - 4 * n + 1);
+      if (round % 5 == 1) x0 = w - 4 * n;
+      if (round % 5 == 2) y0 = h - 4 * n;
+      if (round % 5 == 3) x0 = w - 4 * n + 1 + int(next() >> 8) % n;
+      vint x, y;
+      for (int i = 0; i < 16; ++i) {
+        x.set(i, x0 + n * (i & 3));
+        y.set(i, y0 + n * (i >> 2));
+      }
+      if (round % 7 == 6) x.set(5, lane(x, 5) + 1);  // not a grid
+      const TexelCells<vfloat> cells = texelCells<vfloat>(s, x, y, n, 0);
+      fast += cells.base != nullptr;
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+          const tvec4<vfloat> got = cells.fetch(i, j);
+          for (int l = 0; l < 16; ++l) {
+            const glm::vec4 e = texel_fetch(view, x[l] + i, y[l] + j, 0);
+            const float g[4] = {got.x[l], got.y[l], got.z[l], got.w[l]};
+            for (int c = 0; c < 4; ++c) {
+              ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
+                  << int(f) << " round " << round << " n " << n << " texel " << i << "," << j << " lane " << l;
+            }
+          }
+        }
+      }
+    }
+    // The fast case ran for RGBA8 (grids inside, n <= 10) and never for the other format.
+    if (f == Format::rgba8) EXPECT_GT(fast, 60);
+    else EXPECT_EQ(fast, 0);
   }
 }
 
