@@ -613,8 +613,10 @@ XH_INLINE tvec4<T> texelFetch(const Sampler2D& s, const int_t<T>& x, const int_t
 // texels with two 16-texel loads from (x0 + i, y0 + n row + j) and takes its four lanes, n
 // apart, with one two-register permute: 8 loads and 7 shuffles, where texelFetch's
 // scattered case took each lane's address out of the vectors and loaded it alone (81 such
-// fetches a block of means). The same texels through the same conversion: the same bits.
-// Every other case is texelFetch itself.
+// fetches a block of means). That is on AVX-512 (cpu_has_avx512, as footprint_texels);
+// elsewhere a permute by a variable index is 16 lane moves, and the 16 texels are loaded
+// one by one at addresses from the grid's corner, which costs less. The same texels
+// through the same conversion: the same bits. Every other case is texelFetch itself.
 template <class T>
 struct TexelCells {
   const Sampler2D* s = nullptr;
@@ -623,6 +625,8 @@ struct TexelCells {
   const int32_t* base = nullptr;  // the grid's texel (x0, y0), when the fast case holds
   ptrdiff_t row_step = 0;         // n rows, in texels
   int pitch = 0;
+  int n = 0;
+  bool permute = false;           // AVX-512: rows picked by vpermt2d (see fetch)
   simd_detail::v16i pick = {};    // lane (col) of each row: texel n col of its 32
 
   XH_INLINE tvec4<T> fetch(int i, int j) const {
@@ -630,6 +634,12 @@ struct TexelCells {
       if (base) {
         using simd_detail::v16i;
         const int32_t* p = base + ptrdiff_t(j) * pitch + i;
+        if (!permute) {
+          vint v;
+          XH_UNROLL
+          for (int l = 0; l < kLanes; ++l) v.set(l, p[(l >> 2) * row_step + (l & 3) * n]);
+          return unpack_rgba8(v);
+        }
         v16i r[4];
         for (int k = 0; k < 4; ++k, p += row_step) {
           v16i a, b;
@@ -667,6 +677,8 @@ XH_INLINE TexelCells<T> texelCells(const Sampler2D& s, const int_t<T>& x, const 
         c.base = reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + ptrdiff_t(y0) * t.pitch() + x0;
         c.pitch = t.pitch();
         c.row_step = ptrdiff_t(n) * t.pitch();
+        c.n = n;
+        c.permute = cpu_has_avx512();
         c.pick = kBlockX * n;
       }
     }

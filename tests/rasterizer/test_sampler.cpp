@@ -531,9 +531,10 @@ TEST(Sampler, ScatteredFetchMatchesTheReference) {
 // texelCells (pixelation's block means): the grids of n x n cells that lie inside an RGBA8
 // level are read a row of cells at a time, the rest (cells across an edge, n > 10, other
 // formats, lanes that are not a grid) through texelFetch; every texel (i, j) of every
-// lane's cell must have texel_fetch's bits. The level is 100 x 88 (no padding texels or
-// rows), so grids at the right edge read into the next row, and those at the top up to
-// the end of the storage, which the fast case must not pass.
+// lane's cell must have texel_fetch's bits, read with permutes and with lane loads. The
+// level is 100 x 88 (no padding texels or rows), so grids at the right edge read into the
+// next row, and those at the top up to the end of the storage, which the fast case must
+// not pass.
 TEST(Sampler, CellFetchMatchesTheReference) {
   const int w = 100, h = 88;
   for (Format f : {Format::rgba8, Format::r32f}) {
@@ -558,15 +559,19 @@ TEST(Sampler, CellFetchMatchesTheReference) {
       if (round % 7 == 6) x.set(5, lane(x, 5) + 1);  // not a grid
       const TexelCells<vfloat> cells = texelCells<vfloat>(s, x, y, n, 0);
       fast += cells.base != nullptr;
+      // Both ways of reading a fast case's rows: permutes (AVX-512) and lane loads.
+      TexelCells<vfloat> loads = cells;
+      loads.permute = false;
       for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n; ++i) {
-          const tvec4<vfloat> got = cells.fetch(i, j);
+        for (int i = 0; i < n * 2; ++i) {
+          const tvec4<vfloat> got = i < n ? cells.fetch(i, j) : loads.fetch(i - n, j);
           for (int l = 0; l < 16; ++l) {
-            const glm::vec4 e = texel_fetch(view, x[l] + i, y[l] + j, 0);
+            const glm::vec4 e = texel_fetch(view, x[l] + i % n, y[l] + j, 0);
             const float g[4] = {got.x[l], got.y[l], got.z[l], got.w[l]};
             for (int c = 0; c < 4; ++c) {
               ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
-                  << int(f) << " round " << round << " n " << n << " texel " << i << "," << j << " lane " << l;
+                  << int(f) << " round " << round << " n " << n << " texel " << i % n << "," << j << " lane " << l
+                  << (i < n ? " (permutes)" : " (loads)");
             }
           }
         }
