@@ -293,13 +293,10 @@ XH_INLINE tvec4<vfloat> blend(const BlendState& b, const float* k, const tvec4<v
   return tvec4<vfloat>(r[0], r[1], r[2], r[3]);
 }
 
-XH_INLINE vfloat saturate(vfloat c) {  // NaN -> 0, as float_to_unorm8
-  return select(c > vfloat(0.0f), select(c < vfloat(1.0f), c, vfloat(1.0f)), vfloat(0.0f));
-}
-XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate(c) * 255.0f + 0.5f); }
+template <bool Wide> XH_INLINE vint to_unorm8(vfloat c) { return to_int(saturate<Wide>(c) * 255.0f + 0.5f); }
 
 // Output merge of colour output j into one attachment for the covered lanes `cov`.
-template <int N, class Place>
+template <int N, bool Wide, class Place>
 XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
                            const FragmentOutputs<vfloat, N>& out, const Place& place, uint32_t cov) {
   const BlendState& bs = job.state->blend[j];
@@ -316,7 +313,7 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       tvec4<vfloat> src = out.color[j];
       if (bs.enable) {
         // Fixed-point targets: source, destination and factors are clamped to [0, 1].
-        src = tvec4<vfloat>(saturate(src.x), saturate(src.y), saturate(src.z), saturate(src.w));
+        src = tvec4<vfloat>(saturate<Wide>(src.x), saturate<Wide>(src.y), saturate<Wide>(src.z), saturate<Wide>(src.w));
         tvec4<vfloat> d = unpack_rgba8(dst);
         if (srgb) {
           for (int i = 0; i < 16; ++i) {
@@ -334,8 +331,8 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
           src.z.set(i, linear_to_srgb(src.z[i]));
         }
       }
-      vint packed = to_unorm8(src.x) | to_unorm8(src.y) << 8 | to_unorm8(src.z) << 16 |
-                    to_unorm8(src.w) << 24;
+      vint packed = to_unorm8<Wide>(src.x) | to_unorm8<Wide>(src.y) << 8 | to_unorm8<Wide>(src.z) << 16 |
+                    to_unorm8<Wide>(src.w) << 24;
       const uint32_t wm = (cm.r ? 0xFFu : 0u) | (cm.g ? 0xFF00u : 0u) | (cm.b ? 0xFF0000u : 0u) |
                           (cm.a ? 0xFF000000u : 0u);
       if (wm != 0xFFFFFFFFu) {
@@ -408,7 +405,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   const vfloat dx = fx - t.ox(), dy = fy - t.oy();
   // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
   vfloat z = vfloat(t.z[0]) + vfloat(t.z[1]) * dx + vfloat(t.z[2]) * dy;
-  z = saturate(z);
+  z = saturate<Wide>(z);
 
   float* depth = nullptr;
   int dpitch = 0;
@@ -568,7 +565,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
 
   if constexpr (!early) {
     if (job.depth_test) {
-      const vfloat zf = program_writes_depth<P>() ? saturate(out.gl_FragDepth) : z;
+      const vfloat zf = program_writes_depth<P>() ? saturate<Wide>(out.gl_FragDepth) : z;
       const vfloat d = place.load(depth, dpitch);
       cov &= lane_bits<Wide>(depth_compare(st.depth_func, zf, d));
       counters.late_depth_rejects += __builtin_popcount(kept & ~cov);
@@ -582,7 +579,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   }
   counters.written += __builtin_popcount(cov);
   for (int j = 0; j < N; ++j) {
-    if (Texture* tex = job.fb.color[j]) merge_color<N>(job, j, *tex, out, place, cov);
+    if (Texture* tex = job.fb.color[j]) merge_color<N, Wide>(job, j, *tex, out, place, cov);
   }
   if (traced) trace(shaded, kept, cov, trace_vary, trace_colors);
 }
@@ -618,36 +615,75 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
 // hardware prefetchers to follow, so every row came from L3 or memory at full latency
 // while the block row before it was shaded. So the next block row's lines are requested
 // a block row ahead: rows y0..y1, columns x0..x1 of the target, and one texel more on
-// every side (3x3 kernels) of each sampled texture, scaled to its size.
-XH_INLINE void prefetch_texture_rows(const Texture& t, int x0, int x1, int y0, int y1) {
-  const size_t bpp = format_bytes(t.format());
-  x0 = std::max(x0, 0);
-  x1 = std::min(x1, t.width() - 1);
-  y0 = std::max(y0, 0);
-  y1 = std::min(y1, t.height() - 1);
-  for (int y = y0; y <= y1; ++y) {
-    const std::byte* row = t.data() + static_cast<size_t>(y) * t.pitch() * bpp;
-    const uintptr_t a = reinterpret_cast<uintptr_t>(row + x0 * bpp) & ~uintptr_t(63);
-    const uintptr_t b = reinterpret_cast<uintptr_t>(row + x1 * bpp);
-    for (uintptr_t p = a; p <= b; p += 64) __builtin_prefetch(reinterpret_cast<const void*>(p));
+// every side (3x3 kernels) of each sampled texture, scaled to its size. What does not
+// change from row to row (the textures, their column ranges, bytes per texel) is worked
+// out once per tile: per block row, the 16 texture slots, a call for the texel size and
+// six divisions cost 6% of a pass that writes a constant, 2.5% of Sobel's.
+struct PrefetchRows {
+  PrefetchRows() = default;
+  struct Rows {  // set by add
+    const std::byte* data;
+    size_t pitch;        // bytes per row
+    uintptr_t lo, hi;    // byte offsets in a row of the first and last texel
+    int height;
+    int64_t num, den, margin;  // target row y reads rows y * num / den +- margin
+  };
+  Rows rows[1 + std::tuple_size_v<decltype(DrawState::textures)>];
+  int n = 0;
+
+  // The target's columns x0..x1 and every sampled texture's, scaled to its size.
+  PrefetchRows(const RasterJob& job, int x0, int x1) {
+    const Texture* target = job.fb.color[0];
+    if (!target) return;
+    add(*target, x0, x1, 1, 1, 0);
+    // A source of another size is read at the scaled place (pixelation's block means read
+    // a pixelSize times larger image: 81 cache lines a fragment block, all from memory
+    // before this), with a margin of one texel per pixel step, and one texel at least.
+    const int64_t tw = target->width(), th = target->height();
+    for (const Texture* t : job.state->textures) {
+      if (!t || t == target || t->empty()) continue;
+      const int64_t sw = t->width(), sh = t->height();
+      const int64_t mx = (sw + tw - 1) / tw, my = (sh + th - 1) / th;  // at least 1: t is not empty
+      add(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx), sh, th, my);
+    }
   }
-}
-XH_INLINE void prefetch_rows(const RasterJob& job, int x0, int x1, int y0, int y1) {
-  const Texture* target = job.fb.color[0];
-  if (!target) return;
-  prefetch_texture_rows(*target, x0, x1, y0, y1);
-  // A source of another size is read at the scaled place (pixelation's block means read
-  // a pixelSize times larger image: 81 cache lines a fragment block, all from memory
-  // before this), with a margin of one texel per pixel step, and one texel at least.
-  const int64_t tw = target->width(), th = target->height();
-  for (const Texture* t : job.state->textures) {
-    if (!t || t == target || t->empty()) continue;
-    const int64_t sw = t->width(), sh = t->height();
-    const int64_t mx = (sw + tw - 1) / tw, my = (sh + th - 1) / th;  // at least 1: t is not empty
-    prefetch_texture_rows(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx),
-                          int(y0 * sh / th - my), int((int64_t(y1) + 1) * sh / th + my));
+  void add(const Texture& t, int x0, int x1, int64_t num, int64_t den, int64_t margin) {
+    const size_t bpp = t.format() == Format::rgba32f ? 16 : 4;
+    x0 = std::max(x0, 0);
+    x1 = std::min(x1, t.width() - 1);
+    if (x0 > x1) return;
+    Rows& r = rows[n++];
+    r.data = t.data();
+    r.pitch = size_t(t.pitch()) * bpp;
+    r.lo = x0 * bpp;
+    r.hi = x1 * bpp;
+    r.height = t.height();
+    r.num = num;
+    r.den = den;
+    r.margin = margin;
   }
-}
+  // Target rows y0..y1 (and the sources' rows they read).
+  XH_INLINE void request(int y0, int y1) const {
+    for (int k = 0; k < n; ++k) {
+      const Rows& r = rows[k];
+      int64_t a = y0, b = y1;
+      if (r.num != r.den) {
+        a = a * r.num / r.den;
+        b = (b + 1) * r.num / r.den;
+      } else if (r.margin > 0) {
+        b += 1;
+      }
+      a = std::max<int64_t>(a - r.margin, 0);
+      b = std::min<int64_t>(b + r.margin, r.height - 1);
+      for (int64_t y = a; y <= b; ++y) {
+        const std::byte* row = r.data + size_t(y) * r.pitch;
+        const uintptr_t p0 = reinterpret_cast<uintptr_t>(row + r.lo) & ~uintptr_t(63);
+        const uintptr_t p1 = reinterpret_cast<uintptr_t>(row + r.hi);
+        for (uintptr_t p = p0; p <= p1; p += 64) __builtin_prefetch(reinterpret_cast<const void*>(p));
+      }
+    }
+  }
+};
 
 // Lines, points and quad batches shade through one out-of-line copy of shade_block per
 // ISA (the triangle loop keeps its own inlined copy for whole blocks): compile time and
@@ -724,8 +760,9 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
   // only in part, four at a time (kBatchQuads).
   [[maybe_unused]] QuadBatch batch;
+  [[maybe_unused]] const PrefetchRows prefetch = is_post_pass<P> ? PrefetchRows(job, x0, x1) : PrefetchRows();
   for (int by = y0 & ~3; by <= y1; by += 4) {
-    if constexpr (is_post_pass<P>) prefetch_rows(job, x0, x1, by + 4, std::min(by + 7, y1));
+    if constexpr (is_post_pass<P>) prefetch.request(by + 4, std::min(by + 7, y1));
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
       const int64_t sx = pixel_centre(bx), sy = pixel_centre(by);
       uint32_t cov = rect_mask(bx, by, x0, y0, x1, y1);

@@ -217,6 +217,29 @@ XH_INLINE vfloat select(vmask m, vfloat a, vfloat b) {
 XH_INLINE vint select(vmask m, vint a, vint b) { return vint(m.m != 0 ? a.v : b.v); }
 XH_INLINE float select(bool m, float a, float b) { return m ? a : b; }
 XH_INLINE int32_t select(bool m, int32_t a, int32_t b) { return m ? a : b; }
+// clamp(c, 0, 1) with NaN -> 0 (float_to_unorm8's saturation) in two instructions, where
+// GCC keeps the selects as two compare-and-blend pairs: vmaxps(c, 0) is c > 0 ? c : 0 (its
+// second operand for NaN), vminps(m, 1) is m < 1 ? m : 1: the selects' order, so the same
+// bits. Out of line with its target for the reason bits_avx512 is, and through references:
+// a vfloat returned by value from an AVX-512 function comes back in a register where a
+// caller compiled without it (a test, an unflattened XH_SANITIZE build) reads memory.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void saturate_avx512(const vfloat& c,
+                                                                                        vfloat& out) {
+  __m512 x;
+  std::memcpy(&x, &c.v, sizeof(x));  // c may be 16-byte aligned (a generic caller's vfloat)
+  const __m512 m = _mm512_max_ps(x, _mm512_setzero_ps());
+  const __m512 r = _mm512_min_ps(m, _mm512_set1_ps(1.0f));
+  std::memcpy(&out.v, &r, sizeof(r));
+}
+template <bool Wide> XH_INLINE vfloat saturate(vfloat c) {
+  if constexpr (Wide) {
+    vfloat r;
+    saturate_avx512(c, r);
+    return r;
+  } else {
+    return select(c > vfloat(0.0f), select(c < vfloat(1.0f), c, vfloat(1.0f)), vfloat(0.0f));
+  }
+}
 // GLSL clamp(ivec, int, int): one compare per select (see is_zero on combined masks).
 XH_INLINE vint clamp(vint x, int32_t lo, int32_t hi) {
   return select(x < vint(lo), vint(lo), select(vint(hi) < x, vint(hi), x));

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cfloat>
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "rasterizer/glsl.h"
+#include "rasterizer/texture.h"
 
 namespace xh {
 namespace {
@@ -145,6 +147,27 @@ TEST(Simd, Unorm8ToFloatIsTheDivision) {
       const float want = float(b + i) / 255.0f;
       ASSERT_EQ(std::bit_cast<uint32_t>(lanes[i]), std::bit_cast<uint32_t>(want)) << b + i;
       ASSERT_EQ(std::bit_cast<uint32_t>(unorm8_to_float(b + i)), std::bit_cast<uint32_t>(want)) << b + i;
+    }
+  }
+}
+
+// saturate<true> (vmaxps, vminps) gives saturate<false>'s bits (the selects) on every
+// class of float: NaNs of both signs, infinities, zeros of both signs, denormals, values
+// around 0 and 1, and a sweep of ordinary ones.
+TEST(Simd, SaturateIsTheSameOnBothInstructionSets) {
+  if (!cpu_has_avx512()) GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): only the selects can run here";
+  std::vector<float> v = {std::nanf(""), -std::nanf(""), INFINITY, -INFINITY, 0.0f, -0.0f, 1e-45f, -1e-45f,
+                          1e-38f, -1e-38f, 1.0f, -1.0f, std::nextafter(1.0f, 0.0f), std::nextafter(1.0f, 2.0f),
+                          0.5f, 255.0f, -3.0f, FLT_MAX, -FLT_MAX};
+  for (int i = -300; i <= 300; ++i) v.push_back(float(i) / 256.0f);
+  while (v.size() % 16) v.push_back(0.25f);
+  for (size_t k = 0; k < v.size(); k += 16) {
+    const vfloat c = vfloat::load(&v[k]);
+    const vfloat wide = saturate<true>(c), plain = saturate<false>(c);
+    for (int i = 0; i < 16; ++i) {
+      ASSERT_EQ(std::bit_cast<uint32_t>(wide[i]), std::bit_cast<uint32_t>(plain[i])) << v[k + size_t(i)];
+      // and the scalar conversion's clamp: float_to_unorm8 of the input, from the saturated value
+      ASSERT_EQ(float_to_unorm8(v[k + size_t(i)]), float_to_unorm8(plain[i])) << v[k + size_t(i)];
     }
   }
 }
