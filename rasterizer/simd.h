@@ -227,8 +227,11 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void satura
                                                                                         vfloat& out) {
   __m512 x;
   std::memcpy(&x, &c.v, sizeof(x));  // c may be 16-byte aligned (a generic caller's vfloat)
-  const __m512 m = _mm512_max_ps(x, _mm512_setzero_ps());
-  const __m512 r = _mm512_min_ps(m, _mm512_set1_ps(1.0f));
+  // The masked forms with every lane set: the plain ones pass _mm512_undefined_ps, which
+  // GCC 12 warns is used uninitialized.
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 m = _mm512_mask_max_ps(zero, __mmask16(0xFFFF), x, zero);
+  const __m512 r = _mm512_mask_min_ps(zero, __mmask16(0xFFFF), m, _mm512_set1_ps(1.0f));
   std::memcpy(&out.v, &r, sizeof(r));
 }
 template <bool Wide> XH_INLINE vfloat saturate(vfloat c) {
