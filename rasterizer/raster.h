@@ -626,7 +626,8 @@ struct PrefetchRows {
     size_t pitch;        // bytes per row
     uintptr_t lo, hi;    // byte offsets in a row of the first and last texel
     int height;
-    int64_t num, den, margin;  // target row y reads rows y * num / den +- margin
+    bool source;               // a sampled texture (not the target): rows scaled, plus the margin
+    int64_t num, den, margin;  // target rows y0..y1 read rows y0 * num / den ... (y1 + 1) * num / den, +- margin
   };
   Rows rows[1 + std::tuple_size_v<decltype(DrawState::textures)>];
   int n = 0;
@@ -635,7 +636,7 @@ struct PrefetchRows {
   PrefetchRows(const RasterJob& job, int x0, int x1) {
     const Texture* target = job.fb.color[0];
     if (!target) return;
-    add(*target, x0, x1, 1, 1, 0);
+    add(*target, x0, x1, false, 1, 1, 0);
     // A source of another size is read at the scaled place (pixelation's block means read
     // a pixelSize times larger image: 81 cache lines a fragment block, all from memory
     // before this), with a margin of one texel per pixel step, and one texel at least.
@@ -644,11 +645,11 @@ struct PrefetchRows {
       if (!t || t == target || t->empty()) continue;
       const int64_t sw = t->width(), sh = t->height();
       const int64_t mx = (sw + tw - 1) / tw, my = (sh + th - 1) / th;  // at least 1: t is not empty
-      add(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx), sh, th, my);
+      add(*t, int(x0 * sw / tw - mx), int((int64_t(x1) + 1) * sw / tw + mx), true, sh, th, my);
     }
   }
-  void add(const Texture& t, int x0, int x1, int64_t num, int64_t den, int64_t margin) {
-    const size_t bpp = t.format() == Format::rgba32f ? 16 : 4;
+  void add(const Texture& t, int x0, int x1, bool source, int64_t num, int64_t den, int64_t margin) {
+    const size_t bpp = format_bytes(t.format());
     x0 = std::max(x0, 0);
     x1 = std::min(x1, t.width() - 1);
     if (x0 > x1) return;
@@ -658,6 +659,7 @@ struct PrefetchRows {
     r.lo = x0 * bpp;
     r.hi = x1 * bpp;
     r.height = t.height();
+    r.source = source;
     r.num = num;
     r.den = den;
     r.margin = margin;
@@ -667,11 +669,9 @@ struct PrefetchRows {
     for (int k = 0; k < n; ++k) {
       const Rows& r = rows[k];
       int64_t a = y0, b = y1;
-      if (r.num != r.den) {
-        a = a * r.num / r.den;
-        b = (b + 1) * r.num / r.den;
-      } else if (r.margin > 0) {
-        b += 1;
+      if (r.source) {  // no division for a source as tall as the target (Sobel's)
+        a = r.num == r.den ? a : a * r.num / r.den;
+        b = r.num == r.den ? b + 1 : (b + 1) * r.num / r.den;
       }
       a = std::max<int64_t>(a - r.margin, 0);
       b = std::min<int64_t>(b + r.margin, r.height - 1);

@@ -668,8 +668,8 @@ XH_INLINE TexelCells<T> texelCells(const Sampler2D& s, const int_t<T>& x, const 
       const Texture& t = s.texture->level(lod);
       const int x0 = lane(x, 0), y0 = lane(y, 0);
       // Every cell inside the level, and the last row's 32 texels inside the storage
-      // (the loads run up to 31 - n texels past a row's cells, into the next row or
-      // the padding, and those lanes are never taken).
+      // (the loads run up to 31 - 3n texels past a row's last cell, into the padding or
+      // the next row, and those lanes are never taken).
       const int64_t last = (int64_t(y0) + 4 * n - 1) * t.pitch() + x0 + n - 1 + 2 * kLanes;
       if (t.format() == Format::rgba8 && x0 >= 0 && y0 >= 0 && x0 + 4 * n <= t.width() && y0 + 4 * n <= t.height() &&
           last <= int64_t(t.pitch()) * t.storage_rows() &&
