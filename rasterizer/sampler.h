@@ -491,9 +491,10 @@ XH_INLINE void texture_channels(const Sampler2D& a, const Sampler2D& b, const tv
 
 namespace sampler_detail {
 
-// Whether the 16 lanes (x, y) are the 4x4 block of texels with lower-left corner (x0, y0).
-XH_INLINE bool is_block(const vint& x, const vint& y, int x0, int y0) {
-  return is_zero((x - vint(x0) - vint(kBlockX)) | (y - vint(y0) - vint(kBlockY)));
+// Whether the 16 lanes (x, y) are the 4x4 block of texels with lower-left corner (x0, y0),
+// or with `stride` > 1 the corners of a 4x4 grid of stride x stride cells (texelCells).
+XH_INLINE bool is_block(const vint& x, const vint& y, int x0, int y0, int stride = 1) {
+  return is_zero((x - vint(x0) - vint(kBlockX) * stride) | (y - vint(y0) - vint(kBlockY) * stride));
 }
 
 // The formats a post pass reads as whole 4x4 blocks (fetch_block).
@@ -623,17 +624,19 @@ struct TexelCells {
   int_t<T> x, y;
   int lod = 0;
   const int32_t* base = nullptr;  // the grid's texel (x0, y0), when the fast case holds
-  ptrdiff_t row_step = 0;         // n rows, in texels
   int pitch = 0;
   int n = 0;
   bool permute = false;           // AVX-512: rows picked by vpermt2d (see fetch)
-  simd_detail::v16i pick = {};    // lane (col) of each row: texel n col of its 32
+  // kBlockX * n, the lane (col) of each row: texel n col of its 32. Kept, not formed in
+  // fetch: GCC left that vector multiply in the means' loop (5% of the pass).
+  simd_detail::v16i pick = {};
 
   XH_INLINE tvec4<T> fetch(int i, int j) const {
     if constexpr (!std::is_same_v<T, float>) {
       if (base) {
         using simd_detail::v16i;
         const int32_t* p = base + ptrdiff_t(j) * pitch + i;
+        const ptrdiff_t row_step = ptrdiff_t(n) * pitch;  // from one lane row to the next
         if (!permute) {
           vint v;
           XH_UNROLL
@@ -673,10 +676,9 @@ XH_INLINE TexelCells<T> texelCells(const Sampler2D& s, const int_t<T>& x, const 
       const int64_t last = (int64_t(y0) + 4 * n - 1) * t.pitch() + x0 + n - 1 + 2 * kLanes;
       if (t.format() == Format::rgba8 && x0 >= 0 && y0 >= 0 && x0 + 4 * n <= t.width() && y0 + 4 * n <= t.height() &&
           last <= int64_t(t.pitch()) * t.storage_rows() &&
-          is_zero((x - vint(x0) - vint(kBlockX) * n) | (y - vint(y0) - vint(kBlockY) * n))) {
+          sampler_detail::is_block(x, y, x0, y0, n)) {
         c.base = reinterpret_cast<const int32_t*>(t.texels<uint32_t>()) + ptrdiff_t(y0) * t.pitch() + x0;
         c.pitch = t.pitch();
-        c.row_step = ptrdiff_t(n) * t.pitch();
         c.n = n;
         c.permute = cpu_has_avx512();
         c.pick = kBlockX * n;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "rasterizer/error.h"
@@ -463,37 +464,40 @@ TEST(Sampler, Neighbourhood3x3MatchesNineClampedFetches) {
 // texelFetch where the 16 lanes are not one block but lie in a 4x4 window (pixelation's
 // upscale: the window path), and where they do not (lane 0 not the window's corner, lanes
 // outside the level): every lane the reference's bits, for each format a post pass reads.
-// texelFetch's 16 lanes at (x, y) against texel_fetch lane by lane, bit for bit.
-void expect_lanes_fetch_like_the_reference(const Sampler2D& s, const MipTexture& view, const vint& x, const vint& y,
-                                           int format, int round) {
-  const tvec4<vfloat> got = texelFetch<vfloat>(s, x, y, 0);
+// 16 lanes read at (x, y) against texel_fetch lane by lane, bit for bit; `what` names the
+// case in a failure.
+void expect_lanes_like_the_reference(const tvec4<vfloat>& got, const MipTexture& view, const vint& x, const vint& y,
+                                     const std::string& what) {
   for (int i = 0; i < 16; ++i) {
     const glm::vec4 e = texel_fetch(view, x[i], y[i], 0);
     const float g[4] = {got.x[i], got.y[i], got.z[i], got.w[i]};
     for (int c = 0; c < 4; ++c) {
       ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
-          << format << " round " << round << " lane " << i << " at " << x[i] << "," << y[i];
+          << what << " lane " << i << " at " << x[i] << "," << y[i];
     }
   }
+}
+// texelFetch's 16 lanes at (x, y) so.
+void expect_lanes_fetch_like_the_reference(const RandomLevel& level, const vint& x, const vint& y, int format,
+                                           int round) {
+  expect_lanes_like_the_reference(texelFetch<vfloat>(level.s, x, y, 0), level.view, x, y,
+                                  std::to_string(format) + " round " + std::to_string(round));
 }
 
 TEST(Sampler, WindowFetchMatchesTheReference) {
   const int w = 13, h = 9;
   for (Format f : {Format::rgba8, Format::r32f, Format::rgba32f, Format::depth32f}) {
     RandomLevel level(f, w, h, 7);
-    const MipTexture& view = level.view;
-    const Sampler2D& s = level.s;
-    auto next = [&] { return level.next(); };
     for (int round = 0; round < 400; ++round) {
-      const int x0 = int(next() >> 8) % (w + 4) - 2, y0 = int(next() >> 8) % (h + 4) - 2;
+      const int x0 = int(level.next() >> 8) % (w + 4) - 2, y0 = int(level.next() >> 8) % (h + 4) - 2;
       vint x, y;
       for (int i = 0; i < 16; ++i) {
         // Lane 0 at the corner in most rounds (the window path), anywhere in the rest.
         const bool corner = i == 0 && round % 4 != 0;
-        x.set(i, x0 + (corner ? 0 : int(next() >> 8) % 4));
-        y.set(i, y0 + (corner ? 0 : int(next() >> 8) % 4));
+        x.set(i, x0 + (corner ? 0 : int(level.next() >> 8) % 4));
+        y.set(i, y0 + (corner ? 0 : int(level.next() >> 8) % 4));
       }
-      expect_lanes_fetch_like_the_reference(s, view, x, y, int(f), round);
+      expect_lanes_fetch_like_the_reference(level, x, y, int(f), round);
       if (HasFatalFailure()) return;
     }
   }
@@ -506,23 +510,20 @@ TEST(Sampler, ScatteredFetchMatchesTheReference) {
   const int w = 37, h = 29;
   for (Format f : {Format::rgba8, Format::r32f}) {
     RandomLevel level(f, w, h, 11);
-    const MipTexture& view = level.view;
-    const Sampler2D& s = level.s;
-    auto next = [&] { return level.next(); };
     for (int round = 0; round < 300; ++round) {
       vint x, y;
       for (int i = 0; i < 16; ++i) {
-        x.set(i, int(next() >> 8) % w);
-        y.set(i, int(next() >> 8) % h);
+        x.set(i, int(level.next() >> 8) % w);
+        y.set(i, int(level.next() >> 8) % h);
       }
       if (round % 3 == 0) {
-        const int i = int(next() >> 8) % 16, side = int(next() >> 8) % 4;
+        const int i = int(level.next() >> 8) % 16, side = int(level.next() >> 8) % 4;
         if (side == 0) x.set(i, -1);
         if (side == 1) x.set(i, w);
         if (side == 2) y.set(i, -1);
         if (side == 3) y.set(i, h);
       }
-      expect_lanes_fetch_like_the_reference(s, view, x, y, int(f), round);
+      expect_lanes_fetch_like_the_reference(level, x, y, int(f), round);
       if (HasFatalFailure()) return;
     }
   }
@@ -539,41 +540,33 @@ TEST(Sampler, CellFetchMatchesTheReference) {
   const int w = 100, h = 88;
   for (Format f : {Format::rgba8, Format::r32f}) {
     RandomLevel level(f, w, h, 5);
-    const MipTexture& view = level.view;
-    const Sampler2D& s = level.s;
-    auto next = [&] { return level.next(); };
     int fast = 0;
     for (int round = 0; round < 240; ++round) {
       const int n = 1 + round % 12;
       // Most grids inside, some against the right or top edge (the last texel column or
       // row of the cells at the edge), some across it.
-      int x0 = int(next() >> 8) % std::max(1, w - 4 * n + 1), y0 = int(next() >> 8) % std::max(1, h - 4 * n + 1);
+      int x0 = int(level.next() >> 8) % std::max(1, w - 4 * n + 1), y0 = int(level.next() >> 8) % std::max(1, h - 4 * n + 1);
       if (round % 5 == 1) x0 = w - 4 * n;
       if (round % 5 == 2) y0 = h - 4 * n;
-      if (round % 5 == 3) x0 = w - 4 * n + 1 + int(next() >> 8) % n;
+      if (round % 5 == 3) x0 = w - 4 * n + 1 + int(level.next() >> 8) % n;
       vint x, y;
       for (int i = 0; i < 16; ++i) {
         x.set(i, x0 + n * (i & 3));
         y.set(i, y0 + n * (i >> 2));
       }
       if (round % 7 == 6) x.set(5, lane(x, 5) + 1);  // not a grid
-      const TexelCells<vfloat> cells = texelCells<vfloat>(s, x, y, n, 0);
+      const TexelCells<vfloat> cells = texelCells<vfloat>(level.s, x, y, n, 0);
       fast += cells.base != nullptr;
       // Both ways of reading a fast case's rows: permutes (AVX-512) and lane loads.
       TexelCells<vfloat> loads = cells;
       loads.permute = false;
       for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < n * 2; ++i) {
-          const tvec4<vfloat> got = i < n ? cells.fetch(i, j) : loads.fetch(i - n, j);
-          for (int l = 0; l < 16; ++l) {
-            const glm::vec4 e = texel_fetch(view, x[l] + i % n, y[l] + j, 0);
-            const float g[4] = {got.x[l], got.y[l], got.z[l], got.w[l]};
-            for (int c = 0; c < 4; ++c) {
-              ASSERT_EQ(std::bit_cast<uint32_t>(g[c]), std::bit_cast<uint32_t>(e[c]))
-                  << int(f) << " round " << round << " n " << n << " texel " << i % n << "," << j << " lane " << l
-                  << (i < n ? " (permutes)" : " (loads)");
-            }
-          }
+        for (int i = 0; i < n; ++i) {
+          const std::string what = std::to_string(int(f)) + " round " + std::to_string(round) + " n " +
+                                   std::to_string(n) + " texel " + std::to_string(i) + "," + std::to_string(j);
+          expect_lanes_like_the_reference(cells.fetch(i, j), level.view, x + vint(i), y + vint(j), what + " (permutes)");
+          expect_lanes_like_the_reference(loads.fetch(i, j), level.view, x + vint(i), y + vint(j), what + " (loads)");
+          if (HasFatalFailure()) return;
         }
       }
     }
