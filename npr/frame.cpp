@@ -239,16 +239,27 @@ Camera gltf_camera(const GltfCamera& g, const Mesh& m) {
 }
 
 void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
-                      std::vector<SurfaceAttribs<float>>& out) {
+                      std::vector<SurfaceAttribs<float>>& out, Renderer* r) {
   const size_t n = mesh.positions.size();
   const bool has_normals = mesh.normals.size() == n, has_uvs = mesh.uvs.size() == n;
   const bool colored = use_model_colors && mesh.colors.size() == n;
   out.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    out[i].position = tvec3<float>(mesh.positions[i]);
-    out[i].normal = tvec3<float>(has_normals ? mesh.normals[i] : glm::vec3(0, 0, 1));
-    out[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
-    out[i].color = tvec3<float>(colored ? mesh.colors[i] : constant_color);
+  // In blocks on the renderer's threads: one thread filling the 1M-triangle torus's 500k
+  // vertices took 2% of its frame.
+  constexpr size_t kBlock = 16384;
+  auto fill = [&](size_t block, int) {
+    for (size_t i = block * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
+      out[i].position = tvec3<float>(mesh.positions[i]);
+      out[i].normal = tvec3<float>(has_normals ? mesh.normals[i] : glm::vec3(0, 0, 1));
+      out[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
+      out[i].color = tvec3<float>(colored ? mesh.colors[i] : constant_color);
+    }
+  };
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  if (r) {
+    r->parallel_for(blocks, fill);
+  } else {
+    for (size_t b = 0; b < blocks; ++b) fill(b, 0);
   }
 }
 
@@ -293,7 +304,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   const bool anchored = plan.anchored;
   const int ps = plan.pixel_size, sw = plan.sw, sh = plan.sh;
   const Transforms& tf = plan.tf;
-  surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_);
+  surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_, &r);
   const std::span<const SurfaceAttribs<float>> vspan(fc.verts_);
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
 

@@ -164,9 +164,10 @@ class FrameCache {
 
 // The vertex buffer every pass of a frame reads (attribs.h): the mesh's positions,
 // normals (+z where it has none), uvs (0 where it has none) and colours, or
-// constant_color in every vertex where it has none or use_model_colors is false.
+// constant_color in every vertex where it has none or use_model_colors is false. Filled on
+// r's threads where r is given.
 void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
-                      std::vector<SurfaceAttribs<float>>& out);
+                      std::vector<SurfaceAttribs<float>>& out, Renderer* r = nullptr);
 
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
 // any thread count. With a cache, buffers are reused between frames; give the image back

@@ -33,6 +33,17 @@ void mark_indices(const I* idx, size_t count, const VertexSource& src, ThreadPoo
   uint8_t* marks = referenced.data();
   pool.parallel_for(chunks, [&](size_t c, int) {
     const size_t b = c * kChunk, e = std::min(count, b + kChunk);
+    if (!src.restart) {
+      // Without restart: the chunk's largest index first (a vectorized pass), then the
+      // marks without a test per index (the checking loop was 3% of the 1M-triangle
+      // torus's frame). A chunk with a bad index finds it in the loop below.
+      I top = 0;
+      for (size_t i = b; i < e; ++i) top = std::max(top, idx[i]);
+      if (top < src.vertex_count) {
+        for (size_t i = b; i < e; ++i) std::atomic_ref<uint8_t>(marks[idx[i]]).store(1, std::memory_order_relaxed);
+        return;
+      }
+    }
     for (size_t i = b; i < e; ++i) {
       const uint32_t v = idx[i];
       if (src.restart && v == src.restart_value) continue;

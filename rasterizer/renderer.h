@@ -77,6 +77,10 @@ class Renderer {
 
   const DrawStats& last_draw() const { return last_; }
 
+  // Runs f(item, worker) for every item in [0, count) on the draws' threads (thread_pool.h),
+  // for a frame's own per-vertex work such as filling its vertex buffer.
+  template <class F> void parallel_for(size_t count, F&& f) { pool_.parallel_for(count, std::forward<F>(f)); }
+
   // Traces the draws that follow into *t (trace.h) until set_trace(nullptr). The trace's
   // maps are sized to the first traced draw's framebuffer; later draws into another size
   // are refused (xh::Error). Traced draws shade on the reference path (the same bytes,

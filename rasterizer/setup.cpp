@@ -387,8 +387,10 @@ void reset_chunk(Chunk& chunk, int tiles) {
   for (int i = 0; i < tiles; ++i) chunk.bins[i].clear();
 }
 
-void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
-                      WinVertex* win) {
+namespace {
+
+XH_INLINE void project_vertices_body(const float* pt, size_t begin, size_t end, const SetupParams& sp,
+                                     WinVertex* win) {
   for (size_t i = begin; i < end; ++i) {
     const float* v = pt + i * sp.stride;
     const Clip c = to_clip(v);
@@ -400,6 +402,26 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
     }
     win[i] = code ? WinVertex{0, 0, code} : project(c, sp);
   }
+}
+XH_FLATTEN void project_vertices_generic(const float* pt, size_t begin, size_t end, const SetupParams& sp,
+                                         WinVertex* win) {
+  project_vertices_body(pt, begin, end, sp, win);
+}
+// The same scalar operations, compiled where the processor has AVX-512 (sp.wide): the
+// generic build's std::floor is a call into libm (x86-64 has no rounding instruction
+// before SSE4.1), two per vertex, and projection took longer than the vertex stage on
+// the 1M-triangle torus (4.5% of its frame against 3.2%).
+__attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_vertices_avx512(
+    const float* pt, size_t begin, size_t end, const SetupParams& sp, WinVertex* win) {
+  project_vertices_body(pt, begin, end, sp, win);
+}
+
+}  // namespace
+
+void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
+                      WinVertex* win) {
+  if (sp.wide) project_vertices_avx512(pt, begin, end, sp, win);
+  else project_vertices_generic(pt, begin, end, sp, win);
 }
 
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,

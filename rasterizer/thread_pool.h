@@ -31,6 +31,7 @@
 #include <cstddef>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace xh {
@@ -53,7 +54,8 @@ class ThreadPool {
       for (size_t i = 0; i < count; ++i) f(i, 0);
       return;
     }
-    run(count, [](void* ctx, size_t i, int w) { (*static_cast<F*>(ctx))(i, w); }, &f);
+    using G = std::remove_reference_t<F>;  // F is a reference type for an lvalue f
+    run(count, [](void* ctx, size_t i, int w) { (*static_cast<G*>(ctx))(i, w); }, const_cast<void*>(static_cast<const void*>(&f)));
   }
 
  private:

@@ -357,6 +357,26 @@ TEST(Filters, ModelColoursReplaceTheColourParameter) {
   }
 }
 
+// The vertex buffer filled in blocks on a renderer's threads is the one filled on one:
+// a mesh of several blocks, with and without its own colours, normals and uvs.
+TEST(Filters, SurfaceVerticesOnThreadsAreTheSerialOnes) {
+  Mesh m = sphere(400, 120);
+  ASSERT_GT(m.positions.size(), 40000u);
+  m.colors.resize(m.positions.size());
+  for (size_t i = 0; i < m.colors.size(); ++i) m.colors[i] = glm::vec3(float(i % 7) / 7.0f, 0.5f, float(i % 3) / 3.0f);
+  Renderer r(2);
+  for (int variant = 0; variant < 2; ++variant) {
+    if (variant == 1) m.normals.clear();  // the +z fallback
+    std::vector<SurfaceAttribs<float>> serial, threaded;
+    surface_vertices(m, variant == 0, glm::vec3(0.2f, 0.3f, 0.4f), serial);
+    surface_vertices(m, variant == 0, glm::vec3(0.2f, 0.3f, 0.4f), threaded, &r);
+    ASSERT_EQ(serial.size(), m.positions.size());
+    ASSERT_EQ(threaded.size(), serial.size());
+    EXPECT_EQ(std::memcmp(serial.data(), threaded.data(), serial.size() * sizeof(serial[0])), 0) << variant;
+    EXPECT_EQ(threaded.back().position.x, m.positions.back().x);
+  }
+}
+
 // Under an orthographic camera the silhouette of the unit sphere is its great circle: with
 // ymag 2 its radius is a quarter of the image height. Facing uses +z, not the direction to
 // a centre of projection (with the perspective rule the lines would fall inside).

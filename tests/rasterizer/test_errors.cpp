@@ -34,6 +34,22 @@ TEST(Errors, IndexOutOfRange) {
   }, "index 3 at position 5 is out of range for 3 vertices", t);
 }
 
+// Indices are checked in chunks on several threads, by their largest index first: the
+// error still names the first bad position, wherever the chunks holding bad ones fall.
+TEST(Errors, FirstBadIndexOfManyChunks) {
+  CountTarget t(8, 8);
+  Renderer r(2);
+  std::vector<uint32_t> idx(3 * 100000);
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<uint32_t>(i % 3);
+  idx[250000] = 7;
+  idx[140001] = 5;
+  idx[140002] = 9;
+  expect_refused([&] {
+    r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(kTri), Topology::triangles,
+                    IndexBuffer{IndexType::u32, idx.data(), idx.size()});
+  }, "index 5 at position 140001 is out of range for 3 vertices", t);
+}
+
 TEST(Errors, ArrayRangeOutOfBounds) {
   CountTarget t(8, 8);
   Renderer r(1);
