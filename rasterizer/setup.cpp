@@ -205,7 +205,7 @@ void append_triangle(const SetupTri& t, const SetupParams& sp, Chunk& chunk) {
 
 // Computes the pending lanes' planes and appends them, in order; a degenerate one is
 // dropped as empty.
-void flush_planes(const SetupParams& sp, Chunk& chunk) {
+__attribute__((noinline)) void flush_planes(const SetupParams& sp, Chunk& chunk) {
   PlaneBatch& b = chunk.pending;
   if (b.n == 0) return;
   PlaneLanes pl;
@@ -243,11 +243,25 @@ void flush_planes(const SetupParams& sp, Chunk& chunk) {
   b.n = 0;
 }
 
+// Whether a pixel centre of t's box (at most kSmallBox of them) is inside t, as the tile
+// decides it (edge_at >= 0 for every edge). (Testing a box of up to 4 x 4 centres in the
+// 16 lanes of a vector at once, instead of this loop with its early exit, made setup of
+// the 1M-triangle torus slower: 14.3 -> 15.8 ms at 1080p on 2 threads.)
+XH_INLINE bool covers_a_centre(const SetupTri& t) {
+  for (int y = t.y0; y <= t.y1; ++y) {
+    for (int x = t.x0; x <= t.x1; ++x) {
+      const int64_t sx = pixel_centre(x), sy = pixel_centre(y);
+      if (edge_at(t, 0, sx, sy) >= 0 && edge_at(t, 1, sx, sy) >= 0 && edge_at(t, 2, sx, sy) >= 0) return true;
+    }
+  }
+  return false;
+}
+
 // Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped) of the
 // original triangle `src`. Its clip-space vertices are read only once the piece is known
 // to cover a pixel centre, so culled and empty triangles (more than half of a dense
 // mesh's) never read them.
-void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src, const SetupParams& sp,
+XH_INLINE void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src, const SetupParams& sp,
                  Chunk& chunk) {
   const WinVertex a = pa;
   WinVertex b = pb, c = pc;
@@ -302,18 +316,9 @@ void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src, co
   // 1M-triangle torus at 1080p: a third of the triangles that survive culling). Those
   // centres are tested here, exactly as the tile does (raster.h), and a piece that covers
   // none is dropped before its planes are computed, stored, binned and walked.
-  if (int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox) {
-    bool covers = false;
-    for (int y = t.y0; y <= t.y1 && !covers; ++y) {
-      for (int x = t.x0; x <= t.x1 && !covers; ++x) {
-        const int64_t sx = pixel_centre(x), sy = pixel_centre(y);
-        covers = edge_at(t, 0, sx, sy) >= 0 && edge_at(t, 1, sx, sy) >= 0 && edge_at(t, 2, sx, sy) >= 0;
-      }
-    }
-    if (!covers) {
-      ++chunk.counters.empty;
-      return;
-    }
+  if (int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox && !covers_a_centre(t)) {
+    ++chunk.counters.empty;
+    return;
   }
   const int l = batch.n;
   batch.ox[l] = t.ox();
@@ -424,8 +429,10 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
   else project_vertices_generic(pt, begin, end, sp, win);
 }
 
-void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
-                    uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+namespace {
+
+XH_INLINE void setup_triangle_body(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                                   uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
   // The records a chunk appends were read in the last frame's tile phase by whichever
   // worker drew each tile, so their lines are mostly shared with the other core, and a
   // store to a shared line waits for the other copy to be invalidated: with the store
@@ -495,6 +502,28 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
   for (int i = 1; i + 1 < n; ++i) {
     setup_piece(w[0], w[i], w[i + 1], src, sp, chunk);
   }
+}
+
+XH_FLATTEN void setup_triangle_generic(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                                       uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  setup_triangle_body(pt, win, r0, r1, r2, prim_id, sp, chunk);
+}
+// The same scalar operations compiled for AVX-512 where the renderer uses it (sp.wide),
+// with all of setup but the plane batches inlined: setup of the 1M-triangle torus at
+// 1080p on 2 threads took 14.3 ms so, 15.7 ms generic (the profile does not single out
+// one cause; the records' and batches' copies are 64-byte moves there, not 16-byte).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void setup_triangle_avx512(
+    const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1, uint32_t r2, uint32_t prim_id,
+    const SetupParams& sp, Chunk& chunk) {
+  setup_triangle_body(pt, win, r0, r1, r2, prim_id, sp, chunk);
+}
+
+}  // namespace
+
+void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                    uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+  if (sp.wide) setup_triangle_avx512(pt, win, r0, r1, r2, prim_id, sp, chunk);
+  else setup_triangle_generic(pt, win, r0, r1, r2, prim_id, sp, chunk);
 }
 
 

@@ -4,6 +4,7 @@
 // independent reference rasterizer on random snapped triangles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -233,6 +234,68 @@ TEST(FillRules, MatchesAReferenceRasterizerPixelForPixel) {
       }
     }
   }
+}
+
+// Triangles of a few pixels (setup tests their boxes' centres itself, 16 lanes at once,
+// and drops those that cover none) and triangles reaching far outside the target whose
+// visible box is that small (edge values too large for the lanes: the exact loop), on
+// and off pixel centres: the same pixels as the reference, and a triangle is set up
+// exactly when it covers one.
+TEST(FillRules, TinyTrianglesMatchTheReferenceAndEmptyOnesAreDropped) {
+  std::mt19937 rng(77);
+  Renderer r(1);
+  int empty = 0, kept = 0;
+  for (int rep = 0; rep < 3000; ++rep) {
+    const bool far = rep % 4 == 3;
+    const int span = std::uniform_int_distribution<int>(16, 5 * 256)(rng);  // sub-pixel units
+    std::uniform_int_distribution<int> base(2 * 256, 14 * 256), off(-span, span);
+    std::bernoulli_distribution centre(0.3);
+    double xs[3], ys[3];
+    const int bx = base(rng), by = base(rng);
+    for (int k = 0; k < 3; ++k) {
+      int X = bx + off(rng), Y = by + off(rng);
+      if (centre(rng)) { X = (X & ~255) + 128; Y = (Y & ~255) + 128; }
+      xs[k] = X / 256.0;
+      ys[k] = Y / 256.0;
+    }
+    if (far) {  // one corner in the target's bottom-left pixels, the others thousands of pixels away
+      xs[0] = std::uniform_int_distribution<int>(0, 3 * 256)(rng) / 256.0;
+      ys[0] = std::uniform_int_distribution<int>(0, 3 * 256)(rng) / 256.0;
+      xs[1] = -3000.0 - rep;
+      ys[1] = std::uniform_int_distribution<int>(-40 * 256, 4 * 256)(rng) / 256.0;
+      xs[2] = std::uniform_int_distribution<int>(-40 * 256, 4 * 256)(rng) / 256.0;
+      ys[2] = -2000.0 - rep;
+    }
+    CountTarget t(16, 16);
+    std::vector<CountVertex> v;
+    for (int k = 0; k < 3; ++k) v.push_back(pv(ndc_x(xs[k], 16), ndc_y(ys[k], 16)));
+    draw(r, t.state, t.fb, CountProgram{}, v);
+    int covered = 0;
+    for (int y = 0; y < 16; ++y) {
+      for (int x = 0; x < 16; ++x) {
+        const bool want = reference_covers(xs, ys, x + 0.5, y + 0.5);
+        covered += want;
+        ASSERT_EQ(t.at(x, y), want ? 1.0f : 0.0f)
+            << "triangle " << rep << " (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") ("
+            << xs[2] << "," << ys[2] << ") pixel " << x << "," << y;
+      }
+    }
+    // Pixel centres of the triangle's box inside the target: setup decides boxes of up to
+    // 16 exactly, and may keep a larger one that covers none.
+    auto centres = [](const double* c) {
+      const double lo = std::min({c[0], c[1], c[2]}), hi = std::max({c[0], c[1], c[2]});
+      int n = 0;
+      for (int i = 0; i < 16; ++i) n += lo <= i + 0.5 && i + 0.5 <= hi;
+      return n;
+    };
+    const int box = centres(xs) * centres(ys);
+    const uint64_t setup = r.last_draw().primitives_setup;
+    if (covered > 0) ASSERT_EQ(setup, 1u) << "triangle " << rep << " covers " << covered;
+    else if (box <= 16) ASSERT_EQ(setup, 0u) << "triangle " << rep << " covers none of its " << box << " centres";
+    (covered ? kept : empty) += box <= 16;
+  }
+  EXPECT_GT(empty, 300);  // both kinds are well represented
+  EXPECT_GT(kept, 300);
 }
 
 }  // namespace
