@@ -204,22 +204,29 @@ bool reference_covers(const double (&x)[3], const double (&y)[3], double px, dou
   return true;
 }
 
+// A random triangle in window coordinates snapped to 1/256: corners within `span`
+// sub-pixels of a point in [lo, hi] (sub-pixel units) on each axis, about a third of them
+// moved onto exact pixel centres, where the fill rule decides.
+void random_snapped_triangle(std::mt19937& rng, int lo, int hi, int span, double (&xs)[3], double (&ys)[3]) {
+  std::uniform_int_distribution<int> base(lo, hi), off(-span, span);
+  std::bernoulli_distribution centre(0.3);
+  const int bx = base(rng), by = base(rng);
+  for (int k = 0; k < 3; ++k) {
+    int X = bx + off(rng), Y = by + off(rng);
+    if (centre(rng)) { X = (X & ~255) + 128; Y = (Y & ~255) + 128; }
+    xs[k] = X / 256.0;
+    ys[k] = Y / 256.0;
+  }
+}
+
 TEST(FillRules, MatchesAReferenceRasterizerPixelForPixel) {
   std::mt19937 rng(2024);
   for (int rep = 0; rep < 300; ++rep) {
     // Sizes from sub-pixel to larger than the target; positions snapped to 1/256 and
     // some on exact pixel centres, where the fill rule decides.
     const int span = std::uniform_int_distribution<int>(1, 3 * 64)(rng);
-    std::uniform_int_distribution<int> base(-10 * 256, 74 * 256), off(-span * 256, span * 256);
-    std::bernoulli_distribution centre(0.3);
     double xs[3], ys[3];
-    const int bx = base(rng), by = base(rng);
-    for (int k = 0; k < 3; ++k) {
-      int X = bx + off(rng), Y = by + off(rng);
-      if (centre(rng)) { X = (X & ~255) + 128; Y = (Y & ~255) + 128; }
-      xs[k] = X / 256.0;
-      ys[k] = Y / 256.0;
-    }
+    random_snapped_triangle(rng, -10 * 256, 74 * 256, span * 256, xs, ys);
     CountTarget t(64, 64);
     Renderer r(2);
     std::vector<CountVertex> v;
@@ -247,17 +254,9 @@ TEST(FillRules, TinyTrianglesMatchTheReferenceAndEmptyOnesAreDropped) {
   int empty = 0, kept = 0;
   for (int rep = 0; rep < 3000; ++rep) {
     const bool far = rep % 4 == 3;
-    const int span = std::uniform_int_distribution<int>(16, 5 * 256)(rng);  // sub-pixel units
-    std::uniform_int_distribution<int> base(2 * 256, 14 * 256), off(-span, span);
-    std::bernoulli_distribution centre(0.3);
+    const int span = std::uniform_int_distribution<int>(16, 5 * 256)(rng);
     double xs[3], ys[3];
-    const int bx = base(rng), by = base(rng);
-    for (int k = 0; k < 3; ++k) {
-      int X = bx + off(rng), Y = by + off(rng);
-      if (centre(rng)) { X = (X & ~255) + 128; Y = (Y & ~255) + 128; }
-      xs[k] = X / 256.0;
-      ys[k] = Y / 256.0;
-    }
+    random_snapped_triangle(rng, 2 * 256, 14 * 256, span, xs, ys);
     if (far) {  // one corner in the target's bottom-left pixels, the others thousands of pixels away
       xs[0] = std::uniform_int_distribution<int>(0, 3 * 256)(rng) / 256.0;
       ys[0] = std::uniform_int_distribution<int>(0, 3 * 256)(rng) / 256.0;
