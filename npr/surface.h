@@ -13,6 +13,8 @@
 //   // fragment stage: vec3 l = normalize(vec3(m_view * -l_dir));
 #pragma once
 
+#include <cmath>
+
 #include "npr/attribs.h"
 #include "npr/camera.h"
 #include "rasterizer/program.h"
@@ -21,11 +23,20 @@ namespace xh {
 
 // The seed's Blinn-Phong highlight, computed only where the light reaches (i > 0):
 //   if (i > 0.0) spec = specular * pow(max(dot(normalize(l + ee), nn), 0.0), shininess);
+// GLSL's pow(x, y) is exp2(y log2 x); for a whole-number shininess (the default 32) it is
+// taken by repeated squaring (glsl.h's pow(T, int)), closer to x^n and a fraction of the
+// cost. The choice is made on the uniform's value, so every lane and both shading paths
+// take the same function. (A bare pow(intSpec, shininess) resolved to pow(T, int) for
+// vfloat, a float-to-int conversion outranking vfloat's constructor, but to the float
+// exponent for float: the fast path truncated shininess 32.5 to 32 and the reference path
+// did not.)
 template <class T>
 XH_INLINE tvec3<T> seed_specular(const tvec3<T>& l, const tvec3<T>& ee, const tvec3<T>& nn, const T& i,
                                  const glm::vec3& specular, float shininess) {
   const T intSpec = max(dot(normalize(l + ee), nn), T(0.0f));
-  return select(i > T(0.0f), tvec3<T>(specular) * pow(intSpec, shininess), tvec3<T>(T(0.0f)));
+  const bool whole = shininess == std::floor(shininess) && std::abs(shininess) <= 16777216.0f;
+  const T p = whole ? pow(intSpec, static_cast<int>(shininess)) : pow(intSpec, T(shininess));
+  return select(i > T(0.0f), tvec3<T>(specular) * p, tvec3<T>(T(0.0f)));
 }
 
 struct SeedSurface {

@@ -484,6 +484,31 @@ TEST(Filters, EveryFilterIsDeterministicAcrossThreads) {
   }
 }
 
+// The highlight's exponent is a float parameter: a shininess that is not a whole number
+// changes the image (the fast path once took pow's integer overload for it, truncating
+// 32.5 to 32, while the reference path did not), and both paths give the same bytes for
+// whole and fractional exponents.
+TEST(Filters, FractionalShininessIsNotTruncated) {
+  const Mesh m = make_teapot(6);
+  FrameScene s;
+  s.mesh = &m;
+  s.camera = orbit_camera(m, 4.0f / 3.0f);
+  for (const char* name : {"toon", "gooch"}) {
+    uint64_t h[2][2] = {};  // [shininess 32, 32.5][fast, reference path]
+    for (int e = 0; e < 2; ++e) {
+      for (int path = 0; path < 2; ++path) {
+        Renderer r(2);
+        if (path == 1) r.set_shading_path(ShadingPath::scalar);
+        FilterChain c = FilterChain::parse(name);
+        c.set(std::string(name) + (e == 0 ? ".shininess=32" : ".shininess=32.5"));
+        h[e][path] = fnv1a(render_frame(r, s, c, 160, 120));
+      }
+      EXPECT_EQ(h[e][0], h[e][1]) << name << (e == 0 ? " shininess 32" : " shininess 32.5") << ": the two paths";
+    }
+    EXPECT_NE(h[0][0], h[1][0]) << name << ": shininess 32.5 draws as 32";
+  }
+}
+
 // Hatching samples textures, so its fast path shades the quads of partly covered blocks in
 // batches (raster.h QuadBatch): it shades fewer groups of 16 lanes than the reference
 // path's blocks, with the same bytes, on a teapot small enough that most blocks are
