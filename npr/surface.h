@@ -26,10 +26,7 @@ namespace xh {
 // GLSL's pow(x, y) is exp2(y log2 x); for a whole-number shininess (the default 32) it is
 // taken by repeated squaring (glsl.h's pow(T, int)), closer to x^n and a fraction of the
 // cost. The choice is made on the uniform's value, so every lane and both shading paths
-// take the same function. (A bare pow(intSpec, shininess) resolved to pow(T, int) for
-// vfloat, a float-to-int conversion outranking vfloat's constructor, but to the float
-// exponent for float: the fast path truncated shininess 32.5 to 32 and the reference path
-// did not.)
+// take the same function.
 template <class T>
 XH_INLINE tvec3<T> seed_specular(const tvec3<T>& l, const tvec3<T>& ee, const tvec3<T>& nn, const T& i,
                                  const glm::vec3& specular, float shininess) {

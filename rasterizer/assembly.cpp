@@ -13,12 +13,7 @@ namespace xh {
 
 uint32_t VertexSource::at(size_t i) const {
   if (!indices) return static_cast<uint32_t>(first + i);
-  switch (indices->type) {
-    case IndexType::u8: return static_cast<const uint8_t*>(indices->data)[i];
-    case IndexType::u16: return static_cast<const uint16_t*>(indices->data)[i];
-    case IndexType::u32: return static_cast<const uint32_t*>(indices->data)[i];
-  }
-  return 0;
+  return indices->visit([i](auto idx) { return static_cast<uint32_t>(idx[i]); });
 }
 
 namespace {
@@ -102,17 +97,7 @@ VertexSource make_vertex_source(const char* call, const DrawState& s, const Inde
   }
   referenced.assign(vertex_count, 0);
   try {
-    switch (ib->type) {
-      case IndexType::u8:
-        mark_indices(static_cast<const uint8_t*>(ib->data), ib->count, src, pool, referenced);
-        break;
-      case IndexType::u16:
-        mark_indices(static_cast<const uint16_t*>(ib->data), ib->count, src, pool, referenced);
-        break;
-      case IndexType::u32:
-        mark_indices(static_cast<const uint32_t*>(ib->data), ib->count, src, pool, referenced);
-        break;
-    }
+    ib->visit([&](auto idx) { mark_indices(idx, ib->count, src, pool, referenced); });
   } catch (const Error& e) {
     throw Error(std::string(call) + ": " + e.what());
   }

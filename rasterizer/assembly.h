@@ -17,6 +17,18 @@ struct IndexBuffer {
   IndexType type = IndexType::u32;
   const void* data = nullptr;
   size_t count = 0;
+
+  // f(indices) with the indices as a pointer of their type (const uint8_t*, uint16_t* or
+  // uint32_t*), the type looked at once: for loops over many indices, which would pay a
+  // switch per index through VertexSource::at. The type must be valid (make_vertex_source
+  // checks it).
+  template <class F> decltype(auto) visit(F&& f) const {
+    switch (type) {
+      case IndexType::u8: return f(static_cast<const uint8_t*>(data));
+      case IndexType::u16: return f(static_cast<const uint16_t*>(data));
+      default: return f(static_cast<const uint32_t*>(data));
+    }
+  }
 };
 
 // Where a draw's vertices come from: glDrawArrays (first, count) or glDrawElements.

@@ -13,6 +13,7 @@
 // on every machine, and there is none for lanes. Their accuracy is stated beside them.
 #pragma once
 
+#include <concepts>
 #include <type_traits>
 
 #include <glm/glm.hpp>
@@ -238,8 +239,10 @@ template <class T> XH_INLINE T pow(T x, scalar_arg<T> y) {
 
 // pow(x, n) for an integer exponent, by repeated squaring: exact to a few ulp and much
 // cheaper than exp2/log2. Chosen by the exponent's type, never by its value, so both
-// paths always take the same function.
-template <class T> XH_INLINE T pow(T x, int n) {
+// paths always take the same function: only an int exponent takes it (with a plain int
+// parameter a float exponent converted to it for vfloat, a standard conversion ranking
+// above vfloat's constructor, while float took the overload above).
+template <class T, std::same_as<int> N> XH_INLINE T pow(T x, N n) {
   const bool invert = n < 0;
   unsigned k = invert ? 0u - static_cast<unsigned>(n) : static_cast<unsigned>(n);
   T result(1.0f);

@@ -150,11 +150,13 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
     // Vertex ids of the primitives' corners: read through a loop per form of the list (and
     // per index type), not through VertexSource::at's switch per corner (4% of the
     // 1M-triangle torus's frame).
+    auto each = [&](auto&& setup) {  // setup(p, gl_PrimitiveID) for the chunk's primitives
+      for (size_t p = b; p < e; ++p) setup(p, list.ids ? list.ids[p] : static_cast<uint32_t>(p));
+    };
     auto triangles = [&](auto vertex) {
-      for (size_t p = b; p < e; ++p) {
-        const uint32_t id = list.ids ? list.ids[p] : static_cast<uint32_t>(p);
+      each([&](size_t p, uint32_t id) {
         setup_triangle(pt, win, vertex(3 * p), vertex(3 * p + 1), vertex(3 * p + 2), id, sp, chunk);
-      }
+      });
     };
     switch (list.cls) {
       case PrimitiveClass::triangles:
@@ -163,25 +165,14 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
         } else if (!list.src->indices) {
           triangles([f = list.src->first](size_t i) { return static_cast<uint32_t>(f + i); });
         } else {
-          const void* data = list.src->indices->data;
-          switch (list.src->indices->type) {
-            case IndexType::u8: triangles([v = static_cast<const uint8_t*>(data)](size_t i) { return uint32_t(v[i]); }); break;
-            case IndexType::u16: triangles([v = static_cast<const uint16_t*>(data)](size_t i) { return uint32_t(v[i]); }); break;
-            case IndexType::u32: triangles([v = static_cast<const uint32_t*>(data)](size_t i) { return v[i]; }); break;
-          }
+          list.src->indices->visit([&](auto idx) { triangles([idx](size_t i) { return static_cast<uint32_t>(idx[i]); }); });
         }
         break;
       case PrimitiveClass::lines:
-        for (size_t p = b; p < e; ++p) {
-          const uint32_t id = list.ids ? list.ids[p] : static_cast<uint32_t>(p);
-          setup_line(pt, win, list.verts[2 * p], list.verts[2 * p + 1], id, sp, chunk);
-        }
+        each([&](size_t p, uint32_t id) { setup_line(pt, win, list.verts[2 * p], list.verts[2 * p + 1], id, sp, chunk); });
         break;
       case PrimitiveClass::points:
-        for (size_t p = b; p < e; ++p) {
-          const uint32_t id = list.ids ? list.ids[p] : static_cast<uint32_t>(p);
-          setup_point(pt, win, list.verts[p], id, sp, chunk);
-        }
+        each([&](size_t p, uint32_t id) { setup_point(pt, win, list.verts[p], id, sp, chunk); });
         break;
     }
     finish_chunk(sp, chunk);

@@ -55,7 +55,8 @@ class ThreadPool {
       return;
     }
     using G = std::remove_reference_t<F>;  // F is a reference type for an lvalue f
-    run(count, [](void* ctx, size_t i, int w) { (*static_cast<G*>(ctx))(i, w); }, const_cast<void*>(static_cast<const void*>(&f)));
+    void* ctx = const_cast<void*>(static_cast<const void*>(&f));
+    run(count, [](void* c, size_t i, int w) { (*static_cast<G*>(c))(i, w); }, ctx);
   }
 
  private:

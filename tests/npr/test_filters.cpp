@@ -358,7 +358,7 @@ TEST(Filters, ModelColoursReplaceTheColourParameter) {
 }
 
 // The vertex buffer filled in blocks on a renderer's threads is the one filled on one:
-// a mesh of several blocks, with and without its own colours, normals and uvs.
+// a mesh of several blocks, with and without its own colours and normals.
 TEST(Filters, SurfaceVerticesOnThreadsAreTheSerialOnes) {
   Mesh m = sphere(400, 120);
   ASSERT_GT(m.positions.size(), 40000u);

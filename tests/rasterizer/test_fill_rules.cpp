@@ -243,11 +243,10 @@ TEST(FillRules, MatchesAReferenceRasterizerPixelForPixel) {
   }
 }
 
-// Triangles of a few pixels (setup tests their boxes' centres itself, 16 lanes at once,
-// and drops those that cover none) and triangles reaching far outside the target whose
-// visible box is that small (edge values too large for the lanes: the exact loop), on
-// and off pixel centres: the same pixels as the reference, and a triangle is set up
-// exactly when it covers one.
+// Triangles of a few pixels (setup tests the centres of boxes that small itself and drops
+// those that cover none) and triangles reaching far outside the target whose visible box
+// is that small (edge values far beyond 32 bits), on and off pixel centres: the same
+// pixels as the reference, and a triangle is set up exactly when it covers one.
 TEST(FillRules, TinyTrianglesMatchTheReferenceAndEmptyOnesAreDropped) {
   std::mt19937 rng(77);
   Renderer r(1);
@@ -289,8 +288,11 @@ TEST(FillRules, TinyTrianglesMatchTheReferenceAndEmptyOnesAreDropped) {
     };
     const int box = centres(xs) * centres(ys);
     const uint64_t setup = r.last_draw().primitives_setup;
-    if (covered > 0) ASSERT_EQ(setup, 1u) << "triangle " << rep << " covers " << covered;
-    else if (box <= 16) ASSERT_EQ(setup, 0u) << "triangle " << rep << " covers none of its " << box << " centres";
+    if (covered > 0) {
+      ASSERT_EQ(setup, 1u) << "triangle " << rep << " covers " << covered;
+    } else if (box <= 16) {
+      ASSERT_EQ(setup, 0u) << "triangle " << rep << " covers none of its " << box << " centres";
+    }
     (covered ? kept : empty) += box <= 16;
   }
   EXPECT_GT(empty, 300);  // both kinds are well represented
