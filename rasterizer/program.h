@@ -71,8 +71,10 @@ enum class Interp : uint8_t {
 template <class T, class V>
 struct FragmentInputs {
   tvec4<T> gl_FragCoord;   // window x, y (pixel centres at .5, origin lower left), z, 1/w
-  bool gl_FrontFacing = true;
-  int gl_PrimitiveID = 0;  // primitives since the start of the draw
+  // Per invocation, as in GLSL (a bool and an int of each lane): the fast path may shade
+  // pixels of several primitives in one group of lanes (raster.h, PixelPack).
+  mask_t<T> gl_FrontFacing = mask_t<T>(true);
+  int_t<T> gl_PrimitiveID = int_t<T>(0);  // primitives since the start of the draw
   V dFdx{}, dFdy{};        // fine derivatives of the varyings within the 2x2 quad
 };
 

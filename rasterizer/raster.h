@@ -4,7 +4,10 @@
 // threads. Per triangle, 4x4 blocks are accepted or rejected whole at their corners by
 // the integer edge functions, partial blocks get a 16-bit coverage mask, and each
 // covered block is shaded at once: 16 lanes of the fragment functor (fast path) or the
-// covered lanes one by one (reference path), then depth-tested and merged.
+// covered lanes one by one (reference path), then depth-tested and merged. On the fast
+// path, the few covered pixels of partial blocks are gathered across triangles into
+// groups of 16 (PixelPack, programs without derivatives) or of four 2x2 quads of one
+// triangle (QuadBatch, programs with them) first.
 //
 // Fragment pipeline per block (GL 4.5 chapters 14-17, in order): coverage ->
 // interpolation -> [early depth test] -> fragment stage -> [late depth test] ->
@@ -33,7 +36,7 @@ struct Framebuffer {
 // depend on the thread count).
 struct RasterCounters {
   uint64_t blocks = 0;              // groups of 16 lanes shaded: 4x4 blocks with coverage, or
-                                    // (fast path, sampling programs) batches of quads from
+                                    // (fast path) packs of pixels or batches of quads from
                                     // partly covered blocks
   uint64_t fragments = 0;           // covered samples that reached the fragment stage
   uint64_t early_depth_rejects = 0;  // samples rejected before shading
@@ -122,6 +125,7 @@ XH_INLINE void store_block(uint32_t* p, int pitch, vint v, uint32_t cov) {
 // column, or a QuadBatch.
 struct BlockPlace {
   static constexpr bool batch = false;
+  static constexpr bool packed = false;
   int bx, by;  // lower-left pixel
   XH_INLINE vfloat fx() const { return vfloat(static_cast<float>(bx) + 0.5f) + vfloat(kLaneX); }
   XH_INLINE vfloat fy() const { return vfloat(static_cast<float>(by) + 0.5f) + vfloat(kLaneY); }
@@ -150,6 +154,7 @@ struct BlockPlace {
 // lane gets the inputs it would in its block, so the same bits.
 struct QuadBatch {
   static constexpr bool batch = true;
+  static constexpr bool packed = false;
   int qx[4] = {}, qy[4] = {};  // lower-left pixel of slot s's quad; unused slots repeat slot 0
   int n = 0;                   // slots in use
   uint32_t covered = 0;        // coverage of the slots, in their lanes
@@ -381,6 +386,27 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
   }
 }
 
+// Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1]; (dx, dy)
+// from the triangle's plane origin.
+template <bool Wide, class Tri> XH_INLINE vfloat window_depth(const Tri& tri, vfloat dx, vfloat dy) {
+  return saturate<Wide>(tri.z(0) + tri.z(1) * dx + tri.z(2) * dy);
+}
+
+// Early depth test (GL 4.5 §14.9.4, §17.3.6) of the lanes `cov` at `place`, with depth
+// written where it passes: when the fragment stage can neither discard nor change depth,
+// testing first gives the same result and skips hidden fragments. The lanes that pass.
+template <bool Wide, class Place>
+XH_INLINE uint32_t early_depth_test(const RasterJob& job, const Place& place, vfloat z, uint32_t cov,
+                                    RasterCounters& counters) {
+  float* depth = job.fb.depth->texels<float>();
+  const int dpitch = job.fb.depth->pitch();
+  const vfloat d = place.load(depth, dpitch);
+  const uint32_t pass = lane_bits<Wide>(depth_compare(job.state->depth_func, z, d)) & cov;
+  counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
+  if (pass && job.state->depth_write) place.store(depth, dpitch, z, pass);
+  return pass;
+}
+
 // One triangle's varyings, ready to interpolate: value at v[0] and the differences to
 // v[1] and v[2]; flat components hold the provoking (last) vertex's value in f0.
 template <int K>
@@ -388,12 +414,35 @@ struct TriVaryings {
   float f0[K > 0 ? K : 1], d1[K > 0 ? K : 1], d2[K > 0 ? K : 1];
 };
 
-// Shades one group of 16 lanes of triangle t at `place` (a 4x4 block or a QuadBatch)
-// with coverage `cov` (bit i = lane i).
-template <class P, bool Scalar, bool Wide, class Place>
-XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& t,
-                           const TriVaryings<float_count<fragment_in<P>::template type>()>& tv,
-                           const Place& place, uint32_t cov, RasterCounters& counters) {
+// What shade_block reads of the triangle it shades, as lanes. OneTri: one triangle, every
+// value broadcast (vfloat(float), which adds +0: a -0 becomes +0). PackedTris (below):
+// each lane's own triangle.
+template <int K>
+struct OneTri {
+  const SetupTri& t;
+  const TriVaryings<K>& tv;
+  XH_INLINE vfloat ox() const { return vfloat(t.ox()); }
+  XH_INLINE vfloat oy() const { return vfloat(t.oy()); }
+  XH_INLINE vfloat z(int i) const { return vfloat(t.z[i]); }
+  XH_INLINE vfloat a1(int i) const { return vfloat(t.a1[i]); }
+  XH_INLINE vfloat a2(int i) const { return vfloat(t.a2[i]); }
+  XH_INLINE vfloat q(int i) const { return vfloat(t.q[i]); }
+  XH_INLINE vfloat w1() const { return vfloat(t.w1); }
+  XH_INLINE vfloat w2() const { return vfloat(t.w2); }
+  XH_INLINE vfloat f0(int k) const { return vfloat(tv.f0[k]); }
+  XH_INLINE vfloat d1(int k) const { return vfloat(tv.d1[k]); }
+  XH_INLINE vfloat d2(int k) const { return vfloat(tv.d2[k]); }
+  XH_INLINE vmask front() const { return vmask(t.front); }
+  XH_INLINE vint prim_id() const { return vint(static_cast<int32_t>(t.prim_id)); }
+};
+
+// Shades one group of 16 lanes at `place` (a 4x4 block, a QuadBatch or a PixelPack's
+// lanes) with coverage `cov` (bit i = lane i), of the triangle or triangles `tri` (OneTri,
+// PackedTris). A PixelPack's lanes have passed the early depth test already, and their
+// helper lanes were counted when they were packed.
+template <class P, bool Scalar, bool Wide, class Place, class Tri>
+XH_INLINE void shade_block(const RasterJob& job, const P& prog, const Tri& tri, const Place& place, uint32_t cov,
+                           RasterCounters& counters) {
   using V = fragment_varyings_t<P, vfloat>;
   using Vs = fragment_varyings_t<P, float>;
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -402,10 +451,8 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   const DrawState& st = *job.state;
 
   const vfloat fx = place.fx(), fy = place.fy();
-  const vfloat dx = fx - t.ox(), dy = fy - t.oy();
-  // Depth is linear in window space (GL 4.5 §14.6.1 eq. 14.10), clamped to [0, 1].
-  vfloat z = vfloat(t.z[0]) + vfloat(t.z[1]) * dx + vfloat(t.z[2]) * dy;
-  z = saturate<Wide>(z);
+  const vfloat dx = fx - tri.ox(), dy = fy - tri.oy();
+  const vfloat z = window_depth<Wide>(tri, dx, dy);
 
   float* depth = nullptr;
   int dpitch = 0;
@@ -421,12 +468,14 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   BlockTrace bt;
   vfloat trace_depth(0.0f), trace_tested(0.0f);
   uint32_t helpers = 0;  // of the shaded lanes, inside the render area
-  if (traced) {
-    bt.tri = &t;
-    if constexpr (!Place::batch) {
+  if constexpr (Traced) {
+    if (traced) {
+      bt.tri = &tri.t;
       bt.bx = place.bx;
       bt.by = place.by;
     }
+  }
+  if (traced) {
     bt.rasterized = cov;
     bt.depth_tested = job.depth_test;
     if (job.depth_test) trace_depth = place.load(depth, dpitch);
@@ -446,32 +495,28 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     bt.N = colors ? N : 0;
     trace_block(*job.trace, job.trace_draw, bt);
   };
-  if constexpr (early) {
+  if constexpr (early && !Place::packed) {
     if (job.depth_test) {
-      // Early depth test: the fragment stage can neither discard nor change depth, so
-      // testing first gives the same result and skips hidden fragments.
-      const vfloat d = place.load(depth, dpitch);
-      const uint32_t pass = lane_bits<Wide>(depth_compare(st.depth_func, z, d)) & cov;
-      counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
-      cov = pass;
+      cov = early_depth_test<Wide>(job, place, z, cov, counters);
       if (!cov) {
         if (traced) trace(0, 0, 0, nullptr, nullptr);
         return;
       }
-      if (st.depth_write) place.store(depth, dpitch, z, cov);
     }
   }
   counters.blocks += 1;
   counters.fragments += __builtin_popcount(cov);
-  helpers = helper_lanes(cov) & place.area(*job.sp);
-  counters.helpers += __builtin_popcount(helpers);
+  if constexpr (!Place::packed) {
+    helpers = helper_lanes(cov) & place.area(*job.sp);
+    counters.helpers += __builtin_popcount(helpers);
+  }
   const uint32_t shaded = cov;
 
   // Perspective-correct weights (GL 4.5 §14.6.1 eq. 14.9) from the homogeneous planes
   // (setup.h): a_k = b_k / w, 1/w = sum a_k, so b_k = a_k / (1/w).
-  const vfloat a1 = vfloat(t.a1[0]) + vfloat(t.a1[1]) * dx + vfloat(t.a1[2]) * dy;
-  const vfloat a2 = vfloat(t.a2[0]) + vfloat(t.a2[1]) * dx + vfloat(t.a2[2]) * dy;
-  const vfloat q = vfloat(t.q[0]) + vfloat(t.q[1]) * dx + vfloat(t.q[2]) * dy;
+  const vfloat a1 = tri.a1(0) + tri.a1(1) * dx + tri.a1(2) * dy;
+  const vfloat a2 = tri.a2(0) + tri.a2(1) * dx + tri.a2(2) * dy;
+  const vfloat q = tri.q(0) + tri.q(1) * dx + tri.q(2) * dy;
   const vfloat r = vfloat(1.0f) / q;
   const vfloat p1 = a1 * r, p2 = a2 * r;
 
@@ -481,11 +526,11 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
     vfloat* vl = reinterpret_cast<vfloat*>(&vary);
     for (int k = 0; k < K; ++k) {
       switch (program_interpolation<P>(k)) {
-        case Interp::smooth: vl[k] = vfloat(tv.f0[k]) + p1 * tv.d1[k] + p2 * tv.d2[k]; break;
+        case Interp::smooth: vl[k] = tri.f0(k) + p1 * tri.d1(k) + p2 * tri.d2(k); break;
         case Interp::noperspective:  // window-space weights: a_k w_k
-          vl[k] = vfloat(tv.f0[k]) + a1 * t.w1 * tv.d1[k] + a2 * t.w2 * tv.d2[k];
+          vl[k] = tri.f0(k) + a1 * tri.w1() * tri.d1(k) + a2 * tri.w2() * tri.d2(k);
           break;
-        case Interp::flat: vl[k] = vfloat(tv.f0[k]); break;
+        case Interp::flat: vl[k] = tri.f0(k); break;
       }
     }
     if constexpr (program_uses_derivatives<P>()) {
@@ -505,8 +550,8 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
   }
   gl.gl_FragCoord = tvec4<vfloat>(fx, fy, z, q);
   if (traced) bt.frag_w = reinterpret_cast<const float*>(&gl.gl_FragCoord.w);
-  gl.gl_FrontFacing = t.front;
-  gl.gl_PrimitiveID = static_cast<int>(t.prim_id);
+  gl.gl_FrontFacing = tri.front();
+  gl.gl_PrimitiveID = tri.prim_id();
 
   FragmentOutputs<vfloat, N> out;
   out.gl_FragDepth = z;
@@ -533,8 +578,8 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const SetupTri& 
         }
       }
       g.gl_FragCoord = tvec4<float>(fx[i], fy[i], z[i], q[i]);
-      g.gl_FrontFacing = gl.gl_FrontFacing;
-      g.gl_PrimitiveID = gl.gl_PrimitiveID;
+      g.gl_FrontFacing = gl.gl_FrontFacing[i];
+      g.gl_PrimitiveID = gl.gl_PrimitiveID[i];
       FragmentOutputs<float, N> o;
       o.gl_FragDepth = z[i];
       prog.fragment(vs, g, o);
@@ -695,14 +740,16 @@ __attribute__((noinline)) XH_FLATTEN void shade_block_generic(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
     RasterCounters& counters) {
-  shade_block<P, Scalar, false>(job, prog, t, tv, place, cov, counters);
+  shade_block<P, Scalar, false>(job, prog, OneTri<float_count<fragment_in<P>::template type>()>{t, tv}, place, cov,
+                                counters);
 }
 template <class P, bool Scalar, class Place>
 __attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
     RasterCounters& counters) {
-  shade_block<P, Scalar, true>(job, prog, t, tv, place, cov, counters);
+  shade_block<P, Scalar, true>(job, prog, OneTri<float_count<fragment_in<P>::template type>()>{t, tv}, place, cov,
+                               counters);
 }
 template <class P, bool Scalar, bool Wide, class Place>
 XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
@@ -711,6 +758,269 @@ XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const S
   if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, place, cov, counters);
   else shade_block_generic<P, Scalar>(job, prog, t, tv, place, cov, counters);
 }
+
+// ---- Pixel packing (fast path, programs without derivatives) ----
+//
+// In a dense mesh a triangle covers a pixel or two of each 4x4 block it touches: the
+// 1M-triangle torus at 1080p has 1.9 fragments per triangle, and shading each block 16
+// lanes wide ran the fragment stage some 450k times for 658k fragments. A program that
+// takes no derivatives has no use for a lane's neighbours, so the covered pixels of partly
+// covered blocks, of successive triangles, are packed into one group of 16 lanes, each lane
+// with its own triangle's parameters (PackedTris), and shaded together.
+//
+// Same bits: each lane computes with the same operands as in its own block. The table
+// holds every value plus +0, as vfloat's broadcast makes it (so a -0 becomes +0 here too),
+// and a lane's pixel centre is the same exact float.
+//
+// Same order (every pixel sees its fragments in submission order, as on one thread): the
+// early depth test and depth write are done when a block's pixels are packed, in block
+// form, so later triangles test against them at once; only the colours wait. A pixel
+// already in the pack flushes it before it is packed again, and so does a whole block that
+// is shaded directly over a waiting pixel, a line or a point, and the end of the tile.
+// Hence only programs whose depth test may come first (no discard, no depth written).
+// Blocks with at most this many pixels covered are packed; fuller ones are shaded as
+// blocks, where the lanes the pack would save cost less than packing them (the 6k torus at
+// 1080p, whose triangles are some 60 pixels: raster 3.25 -> 3.92 ms when every partly covered
+// block was packed).
+inline constexpr int kPackMost = 8;
+template <class P, bool Scalar>
+inline constexpr bool kPackPixels = !Scalar && !program_uses_derivatives<P>() && !program_discards<P>() &&
+                                    !program_writes_depth<P>() && !is_post_pass<P>;
+
+// AVX-512 gather and masked scatter of 32-bit texels at offsets idx (in texels; an image
+// has fewer than 2^31). Not always_inline, with the target: flatten inlines them into the
+// AVX-512 copies (see bits_avx512).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void gather_avx512(
+    simd_detail::v16i& out, const void* base, const simd_detail::v16i& idx) {
+  // The masked form with a zero source: the plain one's undefined source draws GCC 12's
+  // -Wmaybe-uninitialized from inside its header.
+  out = reinterpret_cast<simd_detail::v16i>(
+      _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xFFFF, reinterpret_cast<__m512i>(idx), base, 4));
+}
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void scatter_avx512(
+    void* base, uint32_t cov, const simd_detail::v16i& idx, const simd_detail::v16i& v) {
+  _mm512_mask_i32scatter_epi32(base, static_cast<__mmask16>(cov), reinterpret_cast<__m512i>(idx),
+                               reinterpret_cast<__m512i>(v), 4);
+}
+// The lanes `cov` of v stored one after another from dst (lowest lane first).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void compress_avx512(
+    int32_t* dst, uint32_t cov, const simd_detail::v16i& v) {
+  _mm512_mask_compressstoreu_epi32(dst, static_cast<__mmask16>(cov), reinterpret_cast<__m512i>(v));
+}
+
+// Lanes of a pack: pixel (px[i], py[i]); unused lanes repeat lane 0 (loads stay in the
+// image; stores never write them).
+template <bool Wide>
+struct PackPlace {
+  static constexpr bool batch = true;
+  static constexpr bool packed = true;
+  const int32_t* px;
+  const int32_t* py;
+  XH_INLINE vint lanes(const int32_t* p) const {
+    vint r;
+    std::memcpy(&r.v, p, sizeof(r.v));
+    return r;
+  }
+  XH_INLINE vfloat fx() const { return to_float(lanes(px)) + vfloat(0.5f); }
+  XH_INLINE vfloat fy() const { return to_float(lanes(py)) + vfloat(0.5f); }
+  XH_INLINE size_t texel(int i, int pitch) const {
+    return static_cast<size_t>(py[i]) * pitch + static_cast<size_t>(px[i]);
+  }
+  XH_INLINE simd_detail::v16i offsets(int pitch) const { return lanes(py).v * pitch + lanes(px).v; }
+  template <class E> XH_INLINE auto load(const E* img, int pitch) const {
+    static_assert(sizeof(E) == 4);
+    simd_detail::v16i v;
+    if constexpr (Wide) {
+      gather_avx512(v, img, offsets(pitch));
+    } else {
+      alignas(64) E t[16];
+      for (int i = 0; i < 16; ++i) t[i] = img[texel(i, pitch)];
+      std::memcpy(&v, t, sizeof(v));
+    }
+    if constexpr (std::is_same_v<E, float>) return vfloat(reinterpret_cast<simd_detail::v16f>(v));
+    else return vint(v);
+  }
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W w, uint32_t cov) const {
+    static_assert(sizeof(E) == 4 && sizeof(w.v) == 64);
+    if constexpr (Wide) {
+      simd_detail::v16i v;
+      std::memcpy(&v, &w.v, sizeof(v));
+      scatter_avx512(img, cov, offsets(pitch), v);
+    } else {
+      for (uint32_t m = cov; m; m &= m - 1) {
+        const int i = __builtin_ctz(m);
+        img[texel(i, pitch)] = static_cast<E>(w[i]);
+      }
+    }
+  }
+};
+
+template <class P, bool Wide> struct PixelPack;
+template <class P, bool Wide> XH_INLINE void shade_pack(const PixelPack<P, Wide>& pk, uint32_t cov);
+
+// Up to 16 pixels of up to 16 triangles waiting to be shaded, in one tile.
+template <class P, bool Wide>
+struct PixelPack {
+  static constexpr int K = float_count<fragment_in<P>::template type>();
+  // Rows of the table: one value per triangle slot.
+  enum : int {
+    kOx, kOy, kZ, kA1 = kZ + 3, kA2 = kA1 + 3, kQ = kA2 + 3, kW1 = kQ + 3, kW2, kFront, kPrim,
+    kF0, kD1 = kF0 + K, kD2 = kD1 + K, kRows = kD2 + K
+  };
+  const RasterJob& job;
+  const P& prog;
+  RasterCounters& counters;
+  const int tx0, ty0;  // the tile's lower-left pixel
+  alignas(64) float tab[kRows][kLanes] = {};
+  // Twice the lanes: add writes whole vectors from lane n.
+  alignas(64) int32_t px[2 * kLanes] = {}, py[2 * kLanes] = {}, slot[2 * kLanes] = {};
+  uint64_t pending[kTileSize] = {};  // the waiting pixels: bit x - tx0 of row y - ty0
+  int n = 0, slots = 0;              // lanes and triangles in use
+  int ylo = kTileSize, yhi = -1;     // rows of `pending` with bits set
+  const SetupTri* last = nullptr;    // the triangle in slot slots - 1
+
+  PixelPack(const RasterJob& j, const P& p, RasterCounters& c, int x0, int y0)
+      : job(j), prog(p), counters(c), tx0(x0), ty0(y0) {}
+
+  // Whether a pixel of `cov` in the block at (bx, by) is waiting.
+  XH_INLINE bool overlaps(int bx, int by, uint32_t cov) const {
+    if (n == 0) return false;
+    uint64_t hit = 0;
+    for (int j = 0; j < 4; ++j) hit |= pending[by - ty0 + j] >> (bx - tx0) & (cov >> 4 * j & 0xFu);
+    return hit != 0;
+  }
+  // The pixels `cov` of the block at (bx, by), of triangle t, depth-tested already.
+  XH_INLINE void add(const SetupTri& t, const TriVaryings<K>& tv, int bx, int by, uint32_t cov) {
+    if (overlaps(bx, by, cov)) flush();
+    const int count = __builtin_popcount(cov);
+    if constexpr (Wide) {
+      if (n + count <= kLanes) {  // all in this group: whole vectors, no loop per lane
+        if (last != &t) new_slot(t, tv);
+        using simd_detail::v16i;
+        const v16i x = vint(bx).v + __builtin_convertvector(kLaneX, v16i);
+        const v16i y = vint(by).v + __builtin_convertvector(kLaneY, v16i);
+        compress_avx512(px + n, cov, x);
+        compress_avx512(py + n, cov, y);
+        const v16i s = vint(slots - 1).v;
+        std::memcpy(slot + n, &s, sizeof(s));  // lanes past n + count are overwritten or unused
+        n += count;
+        for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
+        ylo = std::min(ylo, by - ty0);
+        yhi = std::max(yhi, by - ty0 + 3);
+        return;
+      }
+    }
+    for (uint32_t m = cov; m; m &= m - 1) {
+      if (n == kLanes) flush();
+      if (last != &t) new_slot(t, tv);
+      const int i = __builtin_ctz(m);
+      const int x = bx + (i & 3), y = by + (i >> 2);
+      px[n] = x;
+      py[n] = y;
+      slot[n] = slots - 1;
+      ++n;
+      pending[y - ty0] |= uint64_t(1) << (x - tx0);
+      ylo = std::min(ylo, y - ty0);
+      yhi = std::max(yhi, y - ty0);
+    }
+  }
+  XH_INLINE void new_slot(const SetupTri& t, const TriVaryings<K>& tv) {
+    const int s = slots++;
+    last = &t;
+    auto put = [&](int row, float v) { tab[row][s] = 0.0f + v; };  // vfloat(float): -0 -> +0
+    put(kOx, t.ox());
+    put(kOy, t.oy());
+    for (int i = 0; i < 3; ++i) {
+      put(kZ + i, t.z[i]);
+      put(kA1 + i, t.a1[i]);
+      put(kA2 + i, t.a2[i]);
+      put(kQ + i, t.q[i]);
+    }
+    put(kW1, t.w1);
+    put(kW2, t.w2);
+    tab[kFront][s] = __builtin_bit_cast(float, t.front ? int32_t(-1) : int32_t(0));
+    tab[kPrim][s] = __builtin_bit_cast(float, static_cast<int32_t>(t.prim_id));
+    for (int k = 0; k < K; ++k) {
+      put(kF0 + k, tv.f0[k]);
+      put(kD1 + k, tv.d1[k]);
+      put(kD2 + k, tv.d2[k]);
+    }
+  }
+  // Shades the waiting pixels.
+  XH_INLINE void flush() {
+    if (n == 0) return;
+    for (int i = n; i < kLanes; ++i) {
+      px[i] = px[0];
+      py[i] = py[0];
+      slot[i] = 0;
+    }
+    shade_pack<P, Wide>(*this, n == kLanes ? 0xFFFFu : (1u << n) - 1u);
+    for (int r = ylo; r <= yhi; ++r) pending[r] = 0;
+    n = slots = 0;
+    ylo = kTileSize;
+    yhi = -1;
+    last = nullptr;
+  }
+};
+
+// Each lane's own triangle's values: the table's row, permuted by the lanes' slots.
+template <class P, bool Wide>
+struct PackedTris {
+  using Pack = PixelPack<P, Wide>;
+  const Pack& pk;
+  simd_detail::v16i slot;
+  explicit PackedTris(const Pack& p) : pk(p) { std::memcpy(&slot, p.slot, sizeof(slot)); }
+  XH_INLINE simd_detail::v16f row(int r) const {
+    simd_detail::v16f v;
+    std::memcpy(&v, pk.tab[r], sizeof(v));
+    return __builtin_shuffle(v, slot);
+  }
+  XH_INLINE vfloat ox() const { return vfloat(row(Pack::kOx)); }
+  XH_INLINE vfloat oy() const { return vfloat(row(Pack::kOy)); }
+  XH_INLINE vfloat z(int i) const { return vfloat(row(Pack::kZ + i)); }
+  XH_INLINE vfloat a1(int i) const { return vfloat(row(Pack::kA1 + i)); }
+  XH_INLINE vfloat a2(int i) const { return vfloat(row(Pack::kA2 + i)); }
+  XH_INLINE vfloat q(int i) const { return vfloat(row(Pack::kQ + i)); }
+  XH_INLINE vfloat w1() const { return vfloat(row(Pack::kW1)); }
+  XH_INLINE vfloat w2() const { return vfloat(row(Pack::kW2)); }
+  XH_INLINE vfloat f0(int k) const { return vfloat(row(Pack::kF0 + k)); }
+  XH_INLINE vfloat d1(int k) const { return vfloat(row(Pack::kD1 + k)); }
+  XH_INLINE vfloat d2(int k) const { return vfloat(row(Pack::kD2 + k)); }
+  XH_INLINE vint bits(int r) const {
+    const simd_detail::v16f v = row(r);
+    vint i;
+    std::memcpy(&i.v, &v, sizeof(v));
+    return i;
+  }
+  XH_INLINE vmask front() const { return vmask(bits(Pack::kFront).v != 0); }
+  XH_INLINE vint prim_id() const { return bits(Pack::kPrim); }
+};
+
+// A pack is shaded by one out-of-line copy of shade_block per ISA (as lines and batches
+// are): it is flushed from several places in the tile loop.
+template <class P>
+__attribute__((noinline)) XH_FLATTEN void shade_pack_generic(const PixelPack<P, false>& pk, uint32_t cov) {
+  shade_block<P, false, false>(pk.job, pk.prog, PackedTris<P, false>(pk), PackPlace<false>{pk.px, pk.py}, cov,
+                               pk.counters);
+}
+template <class P>
+__attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_pack_avx512(
+    const PixelPack<P, true>& pk, uint32_t cov) {
+  shade_block<P, false, true>(pk.job, pk.prog, PackedTris<P, true>(pk), PackPlace<true>{pk.px, pk.py}, cov,
+                              pk.counters);
+}
+template <class P, bool Wide> XH_INLINE void shade_pack(const PixelPack<P, Wide>& pk, uint32_t cov) {
+  if constexpr (Wide) shade_pack_avx512<P>(pk, cov);
+  else shade_pack_generic<P>(pk, cov);
+}
+
+// What programs that do not pack pass for the pack.
+struct NoPack {
+  template <class... A> explicit NoPack(const A&...) {}
+  void flush() {}
+};
+template <class P, bool Scalar, bool Wide>
+using PackFor = std::conditional_t<kPackPixels<P, Scalar>, PixelPack<P, Wide>, NoPack>;
 
 // Which programs shade the quads of partly covered blocks in batches: those whose fragment
 // stage samples textures (it takes derivatives), where a lane is expensive enough for a
@@ -723,7 +1033,7 @@ inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
 
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
-                               RasterCounters& counters) {
+                               RasterCounters& counters, PackFor<P, Scalar, Wide>& pack) {
   constexpr int K = float_count<fragment_in<P>::template type>();
   const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
   const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
@@ -791,6 +1101,23 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       }
       if (cov && partial) cov &= lane_bits<Wide>(vmask(inside));
       if (!cov) continue;
+      if constexpr (kPackPixels<P, Scalar>) {
+        // A partly covered block's pixels wait in the pack, past the early depth test
+        // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
+        const BlockPlace place{bx, by};
+        if (__builtin_popcount(cov) <= kPackMost) {
+          if (job.depth_test) {
+            const OneTri<K> one{t, tv};
+            const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
+            cov = early_depth_test<Wide>(job, place, z, cov, counters);
+            if (!cov) continue;
+          }
+          counters.helpers += __builtin_popcount(helper_lanes(cov) & place.area(*job.sp));
+          pack.add(t, tv, bx, by, cov);
+          continue;
+        }
+        if (pack.overlaps(bx, by, cov)) pack.flush();
+      }
       if constexpr (kBatchQuads<P, Scalar>) {
         const uint32_t quads = covered_quads(cov);
         if (quads != 0x0505u) {
@@ -803,7 +1130,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
           continue;
         }
       }
-      shade_block<P, Scalar, Wide>(job, prog, t, tv, BlockPlace{bx, by}, cov, counters);
+      shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
     }
   }
   if constexpr (kBatchQuads<P, Scalar>) {
@@ -905,6 +1232,7 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   const int ry1 = std::min(ty * kTileSize + kTileSize - 1, sp.area_y1);
   if (rx0 > rx1 || ry0 > ry1) return;
   RasterCounters counters;  // local: neighbouring tiles' counters share cache lines
+  PackFor<P, Scalar, Wide> pack(job, prog, counters, tx * kTileSize, ty * kTileSize);
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     const std::vector<uint32_t>& bin = chunk.bins[tile];
@@ -926,12 +1254,21 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
       }
       const SetupTri& t = chunk.tris[bin[i]];
       switch (t.kind) {
-        case PrimKind::triangle: raster_triangle<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
-        case PrimKind::line: raster_line<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
-        case PrimKind::point: raster_point<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters); break;
+        case PrimKind::triangle:
+          raster_triangle<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters, pack);
+          break;
+        case PrimKind::line:
+          pack.flush();
+          raster_line<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters);
+          break;
+        case PrimKind::point:
+          pack.flush();
+          raster_point<P, Scalar, Wide>(job, prog, t, rx0, ry0, rx1, ry1, counters);
+          break;
       }
     }
   }
+  pack.flush();
   job.counters[tile] = counters;
 }
 

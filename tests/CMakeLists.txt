@@ -6,6 +6,7 @@ add_executable(crosshatch_tests
   rasterizer/test_clipping.cpp
   rasterizer/test_setup.cpp
   rasterizer/test_output_merge.cpp
+  rasterizer/test_packing.cpp
   rasterizer/test_assembly.cpp
   rasterizer/test_determinism.cpp
   rasterizer/test_errors.cpp

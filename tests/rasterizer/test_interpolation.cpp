@@ -30,8 +30,8 @@ struct InterpProgram {
                 FragmentOutputs<T, 3>& out) const {
     out.color[0] = in.value;
     out.color[1] = gl.gl_FragCoord;
-    out.color[2] = tvec4<T>(gl.dFdx.value.x, gl.dFdy.value.x, T(gl.gl_FrontFacing ? 1.0f : 0.0f),
-                            T(static_cast<float>(gl.gl_PrimitiveID)));
+    out.color[2] = tvec4<T>(gl.dFdx.value.x, gl.dFdy.value.x, select(gl.gl_FrontFacing, T(1.0f), T(0.0f)),
+                            to_float(gl.gl_PrimitiveID));
   }
 };
 

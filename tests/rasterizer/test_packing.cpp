@@ -1,0 +1,112 @@
+// Pixel packing (raster.h PixelPack): on the fast path, a program without derivatives
+// shades the covered pixels of partly covered blocks of successive triangles together,
+// 16 lanes of up to 16 triangles. Each lane must see its own triangle's inputs (varyings,
+// depth, gl_FrontFacing, gl_PrimitiveID), and every pixel its fragments in primitive
+// order; the reference path shades one triangle's block at a time, so the two paths
+// giving the same bytes on order-dependent work is the test.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "tests/rasterizer/helpers.h"
+
+namespace xh::test {
+namespace {
+
+// Colour (halved on back faces) to output 0 and an rgba32f output 2, blended; the
+// primitive and its facing to output 1 (R32UI): 2 gl_PrimitiveID + 1 for front faces.
+struct PackProbe : ColorProgram {  // ColorProgram's vertex stage
+  static constexpr int outputs = 3;
+  template <class T>
+  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl, FragmentOutputs<T, 3>& out) const {
+    const T k = select(gl.gl_FrontFacing, T(1.0f), T(0.5f));
+    out.color[0] = tvec4<T>(in.color.x * k, in.color.y * k, in.color.z * gl.gl_FragCoord.z, in.color.w);
+    out.ucolor[1] = gl.gl_PrimitiveID * 2 + select(gl.gl_FrontFacing, int_t<T>(1), int_t<T>(0));
+    out.color[2] = tvec4<T>(in.color.x, gl.gl_FragCoord.w, gl.gl_FragCoord.x * 0.001f, in.color.w);
+  }
+};
+using ProbeVertex = ColorVertex;
+
+// Small triangles of both windings crowded into a 100x80 target, at random depths: most
+// pixels are covered many times, by triangles a few pixels across.
+std::vector<ProbeVertex> crowd(int n) {
+  std::mt19937 rng(20261222);
+  std::uniform_real_distribution<float> pos(-0.95f, 0.95f), off(-0.05f, 0.05f), z(-0.9f, 0.9f), c(0.0f, 1.0f);
+  std::vector<ProbeVertex> v;
+  for (int i = 0; i < n; ++i) {
+    const float x = pos(rng), y = pos(rng);
+    for (int k = 0; k < 3; ++k) {
+      ProbeVertex p;
+      const float w = 1.0f + 0.5f * c(rng);  // perspective: the varyings' weights differ per lane
+      p.position = tvec4<float>((x + off(rng)) * w, (y + off(rng)) * w, z(rng) * w, w);
+      p.color = tvec4<float>(c(rng), c(rng), c(rng), 0.25f + 0.5f * c(rng));
+      v.push_back(p);
+    }
+  }
+  return v;
+}
+
+struct Result {
+  uint64_t color = 0, ids = 0, hdr = 0, depth = 0;
+  DrawStats stats;
+  int lit = 0;  // pixels with an id
+};
+
+Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex>& v) {
+  const int w = 100, h = 80;
+  Renderer r(threads);
+  r.set_shading_path(path);
+  r.set_isa(isa);
+  Texture color(Format::rgba8, w, h), ids(Format::r32ui, w, h), hdr(Format::rgba32f, w, h), depth(Format::depth32f, w, h);
+  color.clear(glm::vec4(0.2f, 0.4f, 0.6f, 1.0f));
+  ids.clear_uint(0);
+  hdr.clear(glm::vec4(0.0f));
+  depth.clear_depth(1.0f);
+  Framebuffer fb;
+  fb.color[0] = &color;
+  fb.color[1] = &ids;
+  fb.color[2] = &hdr;
+  fb.depth = &depth;
+  DrawState s;
+  s.viewport = {0, 0, w, h};
+  s.depth_test = true;
+  s.depth_func = CompareFunc::lequal;
+  s.blend[0] = BlendState::alpha();  // order-dependent: over is not commutative
+  s.blend[2] = BlendState::alpha();
+  draw(r, s, fb, PackProbe{}, v);
+  Result res{hash(color), hash(ids), hash(hdr), hash(depth), r.last_draw(), 0};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) res.lit += ids.texels<uint32_t>()[size_t(y) * ids.pitch() + x] != 0;
+  return res;
+}
+
+TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
+  const std::vector<ProbeVertex> v = crowd(30000);
+  const Result ref = run(1, ShadingPath::scalar, Isa::generic, v);
+  // The work is what the test needs: mostly partial blocks, pixels drawn over many times.
+  ASSERT_GT(ref.lit, 6000);
+  ASSERT_GT(ref.stats.fragments_written, 2u * ref.lit) << "too little overdraw to test the order";
+  ASSERT_GT(ref.stats.early_depth_rejects, 0u);
+  for (Isa isa : {Isa::generic, Isa::automatic}) {
+    for (int threads : {1, 2, 16}) {
+      const Result fast = run(threads, ShadingPath::simd, isa, v);
+      const std::string what = std::string(isa == Isa::generic ? "generic" : "automatic") + " build, " +
+                               std::to_string(threads) + " threads";
+      EXPECT_EQ(fast.color, ref.color) << what << ": the blended rgba8 output";
+      EXPECT_EQ(fast.ids, ref.ids) << what << ": gl_PrimitiveID and gl_FrontFacing";
+      EXPECT_EQ(fast.hdr, ref.hdr) << what << ": the blended rgba32f output";
+      EXPECT_EQ(fast.depth, ref.depth) << what;
+      EXPECT_EQ(fast.stats.fragments, ref.stats.fragments) << what;
+      EXPECT_EQ(fast.stats.helper_fragments, ref.stats.helper_fragments) << what;
+      EXPECT_EQ(fast.stats.early_depth_rejects, ref.stats.early_depth_rejects) << what;
+      EXPECT_EQ(fast.stats.fragments_written, ref.stats.fragments_written) << what;
+      // Packed: far fewer groups of 16 lanes than the reference path's blocks.
+      EXPECT_LT(fast.stats.blocks * 3, ref.stats.blocks) << what << ": " << fast.stats.blocks << " groups against "
+                                                         << ref.stats.blocks << " blocks";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace xh::test
