@@ -783,6 +783,12 @@ XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const S
 // 1080p, whose triangles are some 60 pixels: raster 3.25 -> 3.92 ms when every partly covered
 // block was packed).
 inline constexpr int kPackMost = 8;
+// Tiles with fewer primitives binned than this (a mean of 16 pixels of the tile or more
+// per primitive) are not packed: with a cheap fragment stage, packing their few sparse
+// blocks cost more than it saved. Diffuse on the 6k torus, 2 threads, AVX-512: 2.34 ms
+// unpacked, 2.62 ms with every tile packed, 2.36 ms so (1920x1080; 0.88, 0.99 and 0.90 ms
+// at 512x512), while the 1M torus keeps its gain (32.8, 31.7 and 31.9 ms).
+inline constexpr size_t kPackTileMin = 256;
 template <class P, bool Scalar>
 inline constexpr bool kPackPixels = !Scalar && !program_uses_derivatives<P>() && !program_discards<P>() &&
                                     !program_writes_depth<P>() && !is_post_pass<P>;
@@ -875,6 +881,7 @@ struct PixelPack {
   // Twice the lanes: add writes whole vectors from lane n.
   alignas(64) int32_t px[2 * kLanes] = {}, py[2 * kLanes] = {}, slot[2 * kLanes] = {};
   uint64_t pending[kTileSize] = {};  // the waiting pixels: bit x - tx0 of row y - ty0
+  int most = kPackMost;              // blocks with at most this many pixels are packed (0: none)
   int n = 0, slots = 0;              // lanes and triangles in use
   int ylo = kTileSize, yhi = -1;     // rows of `pending` with bits set
   const SetupTri* last = nullptr;    // the triangle in slot slots - 1
@@ -1105,7 +1112,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
         // A partly covered block's pixels wait in the pack, past the early depth test
         // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
         const BlockPlace place{bx, by};
-        if (__builtin_popcount(cov) <= kPackMost) {
+        if (__builtin_popcount(cov) <= pack.most) {
           if (job.depth_test) {
             const OneTri<K> one{t, tv};
             const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
@@ -1233,6 +1240,11 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   if (rx0 > rx1 || ry0 > ry1) return;
   RasterCounters counters;  // local: neighbouring tiles' counters share cache lines
   PackFor<P, Scalar, Wide> pack(job, prog, counters, tx * kTileSize, ty * kTileSize);
+  if constexpr (kPackPixels<P, Scalar>) {  // kPackTileMin
+    size_t binned = 0;
+    for (size_t c = 0; c < job.num_chunks; ++c) binned += job.chunks[c].bins[tile].size();
+    if (binned < kPackTileMin) pack.most = 0;
+  }
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     const std::vector<uint32_t>& bin = chunk.bins[tile];
