@@ -883,7 +883,6 @@ struct PixelPack {
   uint64_t pending[kTileSize] = {};  // the waiting pixels: bit x - tx0 of row y - ty0
   int most = kPackMost;              // blocks with at most this many pixels are packed (0: none)
   int n = 0, slots = 0;              // lanes and triangles in use
-  int ylo = kTileSize, yhi = -1;     // rows of `pending` with bits set
   const SetupTri* last = nullptr;    // the triangle in slot slots - 1
 
   PixelPack(const RasterJob& j, const P& p, RasterCounters& c, int x0, int y0)
@@ -912,8 +911,6 @@ struct PixelPack {
         std::memcpy(slot + n, &s, sizeof(s));  // lanes past n + count are overwritten or unused
         n += count;
         for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
-        ylo = std::min(ylo, by - ty0);
-        yhi = std::max(yhi, by - ty0 + 3);
         return;
       }
     }
@@ -927,8 +924,6 @@ struct PixelPack {
       slot[n] = slots - 1;
       ++n;
       pending[y - ty0] |= uint64_t(1) << (x - tx0);
-      ylo = std::min(ylo, y - ty0);
-      yhi = std::max(yhi, y - ty0);
     }
   }
   XH_INLINE void new_slot(const SetupTri& t, const TriVaryings<K>& tv) {
@@ -962,10 +957,8 @@ struct PixelPack {
       slot[i] = 0;
     }
     shade_pack<P, Wide>(*this, n == kLanes ? 0xFFFFu : (1u << n) - 1u);
-    for (int r = ylo; r <= yhi; ++r) pending[r] = 0;
+    for (int i = 0; i < n; ++i) pending[py[i] - ty0] = 0;  // the waiting pixels' rows
     n = slots = 0;
-    ylo = kTileSize;
-    yhi = -1;
     last = nullptr;
   }
 };
