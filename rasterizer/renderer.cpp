@@ -153,10 +153,17 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
     auto each = [&](auto&& setup) {  // setup(p, gl_PrimitiveID) for the chunk's primitives
       for (size_t p = b; p < e; ++p) setup(p, list.ids ? list.ids[p] : static_cast<uint32_t>(p));
     };
-    auto triangles = [&](auto vertex) {
+    auto triangles = [&](auto vertex) {  // in groups (setup_triangles)
+      TriangleGroup g;
       each([&](size_t p, uint32_t id) {
-        setup_triangle(pt, win, vertex(3 * p), vertex(3 * p + 1), vertex(3 * p + 2), id, sp, chunk);
+        for (int k = 0; k < 3; ++k) g.r[k][g.n] = vertex(3 * p + k);
+        g.id[g.n] = id;
+        if (++g.n == kSetupGroup) {
+          setup_triangles(pt, win, g, sp, chunk);
+          g.n = 0;
+        }
       });
+      if (g.n > 0) setup_triangles(pt, win, g, sp, chunk);
     };
     switch (list.cls) {
       case PrimitiveClass::triangles:

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cpuid.h>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 
@@ -261,8 +262,9 @@ XH_INLINE bool covers_a_centre(const SetupTri& t) {
 // original triangle `src`. Its clip-space vertices are read only once the piece is known
 // to cover a pixel centre, so culled and empty triangles (more than half of a dense
 // mesh's) never read them.
+// `covered`: the piece is known to cover a pixel centre (triage_avx512 tested it).
 XH_INLINE void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Source& src, const SetupParams& sp,
-                 Chunk& chunk) {
+                           Chunk& chunk, bool covered = false) {
   const WinVertex a = pa;
   WinVertex b = pb, c = pc;
   int64_t area2 = int64_t(b.X - a.X) * (c.Y - a.Y) - int64_t(c.X - a.X) * (b.Y - a.Y);
@@ -316,7 +318,7 @@ XH_INLINE void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Sourc
   // 1M-triangle torus at 1080p: a third of the triangles that survive culling). Those
   // centres are tested here, exactly as the tile does (raster.h), and a piece that covers
   // none is dropped before its planes are computed, stored, binned and walked.
-  if (int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox && !covers_a_centre(t)) {
+  if (!covered && int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox && !covers_a_centre(t)) {
     ++chunk.counters.empty;
     return;
   }
@@ -432,7 +434,8 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 namespace {
 
 XH_INLINE void setup_triangle_body(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
-                                   uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
+                                   uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk,
+                                   bool covered = false) {
   // The records a chunk appends were read in the last frame's tile phase by whichever
   // worker drew each tile, so their lines are mostly shared with the other core, and a
   // store to a shared line waits for the other copy to be invalidated: with the store
@@ -460,7 +463,7 @@ XH_INLINE void setup_triangle_body(const float* pt, const WinVertex* win, uint32
                    {r0, r1, r2},
                    prim_id};
   if ((c0 | c1 | c2) == 0) {
-    setup_piece(win[r0], win[r1], win[r2], src, sp, chunk);
+    setup_piece(win[r0], win[r1], win[r2], src, sp, chunk, covered);
     return;
   }
 
@@ -514,8 +517,8 @@ XH_FLATTEN void setup_triangle_generic(const float* pt, const WinVertex* win, ui
 // one cause; the records' and batches' copies are 64-byte moves there, not 16-byte).
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void setup_triangle_avx512(
     const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1, uint32_t r2, uint32_t prim_id,
-    const SetupParams& sp, Chunk& chunk) {
-  setup_triangle_body(pt, win, r0, r1, r2, prim_id, sp, chunk);
+    const SetupParams& sp, Chunk& chunk, bool covered = false) {
+  setup_triangle_body(pt, win, r0, r1, r2, prim_id, sp, chunk, covered);
 }
 
 }  // namespace
@@ -524,6 +527,146 @@ void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk) {
   if (sp.wide) setup_triangle_avx512(pt, win, r0, r1, r2, prim_id, sp, chunk);
   else setup_triangle_generic(pt, win, r0, r1, r2, prim_id, sp, chunk);
+}
+
+namespace {
+
+// A vector compare's lanes as bits.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline uint32_t bits(simd_detail::v16i m) {
+  return static_cast<uint32_t>(_mm512_movepi32_mask(reinterpret_cast<__m512i>(m)));
+}
+
+// Which triangles of a group setup_triangle must see, as bits: the others are dropped
+// here, sixteen at a time in the lanes of vectors, and counted as setup_piece would count
+// them. Only triangles inside every clip plane are decided here, and only with the same
+// exact integer tests as setup_piece, in its order: zero area (empty), facing (culled), a
+// box between pixel centres or outside the render area (empty), and a box of up to 4 x 4
+// centres none of which is inside (empty). `known`: kept triangles whose centres were
+// tested here, so setup_piece skips that test. The 1M-triangle torus on one thread: setup
+// 27.4 -> 22.5 ms at 1080p (54% of its triangles culled here, 12% empty), 20.5 -> 14.1 ms
+// at 512x512 (87% dropped).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_avx512(const WinVertex* win,
+                                                                                     const TriangleGroup& g,
+                                                                                     const SetupParams& sp,
+                                                                                     SetupCounters& counters,
+                                                                                     uint32_t& known) {
+  using simd_detail::v16i;
+  typedef uint32_t v16u __attribute__((vector_size(64)));
+  typedef int32_t v8i __attribute__((vector_size(32)));
+  const uint32_t all = g.n >= kSetupGroup ? 0xFFFFu : (1u << g.n) - 1u;
+  // The corners' window positions and outcodes, copied lane by lane: AVX-512 gathers of
+  // the same took 6 ns each on the Zen 5 machines we measure on, nine per group.
+  alignas(64) int32_t cx[3][kSetupGroup], cy[3][kSetupGroup], cc[3][kSetupGroup];
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < kSetupGroup; ++i) {
+      const WinVertex& v = win[g.r[k][i < g.n ? i : 0]];
+      cx[k][i] = v.X;
+      cy[k][i] = v.Y;
+      cc[k][i] = static_cast<int32_t>(v.outcode);
+    }
+  }
+  v16i X[3], Y[3], code = {};
+  for (int k = 0; k < 3; ++k) {
+    std::memcpy(&X[k], cx[k], sizeof(X[k]));
+    std::memcpy(&Y[k], cy[k], sizeof(Y[k]));
+    v16i c;
+    std::memcpy(&c, cc[k], sizeof(c));
+    code |= c;
+  }
+  const uint32_t inside = all & bits(code == 0);
+  // Twice the signed area, as setup_piece computes it in 64-bit integers: each product
+  // of coordinate differences (|d| < 2^25) is exact in double, and so is their difference.
+  const v16i e1x = X[1] - X[0], e1y = Y[1] - Y[0], e2x = X[2] - X[0], e2y = Y[2] - Y[0];
+  uint32_t ccw = 0, zero = 0;
+  for (int h = 0; h < 2; ++h) {
+    const auto half = [h](v16i v) {
+      const v8i q = h ? __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15)
+                      : __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
+      return __builtin_convertvector(q, v8d);
+    };
+    const v8d area2 = half(e1x) * half(e2y) - half(e2x) * half(e1y);
+    ccw |= static_cast<uint32_t>(_mm512_cmp_pd_mask(reinterpret_cast<__m512d>(area2), _mm512_setzero_pd(), _CMP_GT_OQ)) << 8 * h;
+    zero |= static_cast<uint32_t>(_mm512_cmp_pd_mask(reinterpret_cast<__m512d>(area2), _mm512_setzero_pd(), _CMP_EQ_OQ)) << 8 * h;
+  }
+  const uint32_t front = sp.front_face == FrontFace::ccw ? ccw : ~ccw & 0xFFFFu;
+  const uint32_t culled = sp.cull == CullFace::front_and_back ? 0xFFFFu
+                          : sp.cull == CullFace::front        ? front
+                          : sp.cull == CullFace::back         ? ~front & 0xFFFFu
+                                                              : 0u;
+  // The box of pixel centres, as setup_piece's floor divisions by 256 (shifts here).
+  const auto vmin = [](v16i a, v16i b) { return a < b ? a : b; };
+  const auto vmax = [](v16i a, v16i b) { return a < b ? b : a; };
+  const v16i minX = vmin(vmin(X[0], X[1]), X[2]), maxX = vmax(vmax(X[0], X[1]), X[2]);
+  const v16i minY = vmin(vmin(Y[0], Y[1]), Y[2]), maxY = vmax(vmax(Y[0], Y[1]), Y[2]);
+  constexpr int half = kSubpixels / 2;
+  const v16i x0 = vmax((minX + (kSubpixels - 1 - half)) >> kSubpixelBits, v16i{} + sp.area_x0);
+  const v16i x1 = vmin((maxX - half) >> kSubpixelBits, v16i{} + sp.area_x1);
+  const v16i y0 = vmax((minY + (kSubpixels - 1 - half)) >> kSubpixelBits, v16i{} + sp.area_y0);
+  const v16i y1 = vmin((maxY - half) >> kSubpixelBits, v16i{} + sp.area_y1);
+  const uint32_t box_empty = bits((x0 > x1) | (y0 > y1));
+  // Boxes of at most 4 x 4 centres, of triangles at most 16 pixels across (so that every
+  // edge value below fits 32 bits: |A|, |B|, |offsets| < 2^12): their centres are tested
+  // here with the tile's edge functions. Larger ones, and those of up to 16 centres in
+  // another shape, are tested by setup_piece.
+  const v16i nx = x1 - x0, ny = y1 - y0;  // one less than the centres across
+  const v16i reach = v16i{} + 16 * kSubpixels;
+  const uint32_t testable = bits((nx < 4) & (ny < 4) & (maxX - minX < reach) & (maxY - minY < reach));
+  uint32_t candidates = inside & ~zero & ~culled & ~box_empty & testable;
+  uint32_t covered = 0;
+  if (candidates) {
+    // Counter-clockwise corners a, b, c; edge k runs from corner k + 1 to corner k + 2.
+    const v16i ccwm = reinterpret_cast<v16i>(_mm512_movm_epi32(static_cast<__mmask16>(ccw)));
+    const v16i bX = ccwm ? X[1] : X[2], bY = ccwm ? Y[1] : Y[2];
+    const v16i cX = ccwm ? X[2] : X[1], cY = ccwm ? Y[2] : Y[1];
+    const v16i iX[3] = {bX, cX, X[0]}, iY[3] = {bY, cY, Y[0]};
+    const v16i jX[3] = {cX, X[0], bX}, jY[3] = {cY, Y[0], bY};
+    const v16i sx0 = x0 * kSubpixels + half, sy0 = y0 * kSubpixels + half;
+    v16u e[3], stepx[3], stepy[3];
+    for (int k = 0; k < 3; ++k) {
+      const v16i dx = jX[k] - iX[k], dy = jY[k] - iY[k];
+      // The top-left rule, as in setup_piece: off a left or top edge E must be >= 1.
+      const v16i bias = ((dy < 0) | ((dy == 0) & (dx < 0))) + 1;  // 0 or 1
+      // E_k(s) = A (sx - iX) + B (sy - iY) - bias with A = -dy, B = dx: setup_piece's
+      // A sx + B sy + C, rearranged (exact integers). Unsigned: lanes that are not
+      // candidates may hold any value.
+      const v16u ux = reinterpret_cast<v16u>(dx), uy = reinterpret_cast<v16u>(dy);
+      e[k] = ux * reinterpret_cast<v16u>(sy0 - iY[k]) - uy * reinterpret_cast<v16u>(sx0 - iX[k]) -
+             reinterpret_cast<v16u>(bias);
+      stepx[k] = (v16u{} - uy) * kSubpixels;
+      stepy[k] = ux * kSubpixels;
+    }
+    for (int j = 0; j < 4; ++j) {
+      v16u row[3] = {e[0], e[1], e[2]};
+      for (int i = 0; i < 4; ++i) {
+        const v16i in = reinterpret_cast<v16i>(row[0] | row[1] | row[2]) >= 0;  // every edge >= 0
+        covered |= bits(in & (nx >= i) & (ny >= j));
+        for (int k = 0; k < 3; ++k) row[k] += stepx[k];
+      }
+      for (int k = 0; k < 3; ++k) e[k] += stepy[k];
+    }
+  }
+  const uint32_t empty = inside & (zero | (~culled & (box_empty | (testable & ~covered))));
+  const uint32_t cull = inside & ~zero & culled;
+  known = candidates & covered;  // these cover a centre: setup_piece need not test again
+  counters.empty += static_cast<uint64_t>(__builtin_popcount(empty));
+  counters.culled += static_cast<uint64_t>(__builtin_popcount(cull));
+  return all & ~(empty | cull);
+}
+
+}  // namespace
+
+void setup_triangles(const float* pt, const WinVertex* win, const TriangleGroup& g, const SetupParams& sp,
+                     Chunk& chunk) {
+  if (!sp.wide) {
+    for (int i = 0; i < g.n; ++i) setup_triangle_generic(pt, win, g.r[0][i], g.r[1][i], g.r[2][i], g.id[i], sp, chunk);
+    return;
+  }
+  uint32_t known = 0;
+  const uint32_t kept = triage_avx512(win, g, sp, chunk.counters, known);
+  for (uint32_t m = kept; m; m &= m - 1) {
+    const int i = __builtin_ctz(m);
+    setup_triangle_avx512(pt, win, g.r[0][i], g.r[1][i], g.r[2][i], g.id[i], sp, chunk, known >> i & 1u);
+  }
 }
 
 

@@ -182,6 +182,18 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 // its tris and bins at finish_chunk.
 void setup_triangle(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
                     uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk);
+// Up to kSetupGroup consecutive triangles: corners r[0][i], r[1][i], r[2][i] and
+// gl_PrimitiveID id[i] of triangle i < n.
+inline constexpr int kSetupGroup = 16;
+struct TriangleGroup {
+  uint32_t r[3][kSetupGroup];
+  uint32_t id[kSetupGroup];
+  int n = 0;
+};
+// setup_triangle for each triangle of the group, in order; where the renderer uses
+// AVX-512 the group is first triaged sixteen at a time (setup.cpp).
+void setup_triangles(const float* pt, const WinVertex* win, const TriangleGroup& g, const SetupParams& sp,
+                     Chunk& chunk);
 // Sets up and bins the triangles still pending in `chunk` (chunk.pending): once, after the
 // chunk's last primitive.
 void finish_chunk(const SetupParams& sp, Chunk& chunk);

@@ -1,6 +1,8 @@
 // Setup's batches of interpolation planes (setup.h, PlaneBatch): a triangle's record and
 // bins do not depend on the batch it was set up in, nor on the instruction set the batch
-// ran with, and a degenerate triangle is dropped without moving the ones after it.
+// ran with, and a degenerate triangle is dropped without moving the ones after it. And
+// the groups of sixteen that AVX-512 triages (setup_triangles) drop, count and keep what
+// setup_triangle does one triangle at a time.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -23,7 +25,7 @@ struct Scene {
   SetupParams sp;
 };
 
-Scene make_scene(int triangles, uint32_t seed, bool offset) {
+Scene make_scene(int triangles, uint32_t seed, bool offset, float size = 0.08f) {
   DrawState s;
   s.viewport = {0, 0, kSize, kSize};
   s.polygon_offset = offset;
@@ -32,7 +34,7 @@ Scene make_scene(int triangles, uint32_t seed, bool offset) {
   Scene sc;
   sc.sp = make_setup_params(s, kSize, kSize, 4);
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> centre(-0.9f, 0.9f), spread(-0.08f, 0.08f), w(0.5f, 2.0f), z(-0.9f, 0.9f);
+  std::uniform_real_distribution<float> centre(-0.9f, 0.9f), spread(-size, size), w(0.5f, 2.0f), z(-0.9f, 0.9f);
   for (int t = 0; t < triangles; ++t) {
     const float cx = centre(rng), cy = centre(rng);
     for (int k = 0; k < 3; ++k) {
@@ -155,6 +157,107 @@ TEST(Setup, PlaneBatchesGiveTheSameBitsOnEitherInstructionSet) {
   for (size_t i = 0; i < a.tris.size(); ++i) expect_same_record(a.tris[i], b.tris[i], "record " + std::to_string(i));
   EXPECT_EQ(a.counters.empty, b.counters.empty);
   EXPECT_EQ(a.bins, b.bins);
+}
+
+// Triangles of a pixel or two, the most a triage decides: boxes of no centre to a few
+// dozen, zero-area ones (a repeated corner, three corners in a line), both windings, some
+// over the edges of the target and some cut by the near plane or wholly behind the eye.
+Scene make_tiny_scene(int triangles, uint32_t seed) {
+  Scene sc = make_scene(triangles, seed, false, 0.012f);
+  std::mt19937 rng(seed + 1);
+  for (int t = 0; t < triangles; ++t) {
+    float* v = &sc.pt[3 * t * 4];
+    switch (rng() % 15) {
+      case 0: std::memcpy(v + 8, v, 4 * sizeof(float)); break;  // corner 2 = corner 0
+      case 1:                                                    // corner 2 between 0 and 1
+        for (int c = 0; c < 4; ++c) v[8 + c] = 0.5f * (v[c] + v[4 + c]);
+        break;
+      case 2:  // over the left edge of the target
+        for (int k = 0; k < 3; ++k) v[4 * k] = (-1.01f + 0.015f * float(k)) * v[4 * k + 3];
+        break;
+      case 8:  // over the bottom edge
+        for (int k = 0; k < 3; ++k) v[4 * k + 1] = (-1.01f + 0.015f * float(k == 1)) * v[4 * k + 3];
+        break;
+      case 9:  // over the right edge (where the box is cut short of the triangle's)
+        for (int k = 0; k < 3; ++k) v[4 * k] = (1.01f - 0.015f * float(k)) * v[4 * k + 3];
+        break;
+      case 10:  // over the top edge
+        for (int k = 0; k < 3; ++k) v[4 * k + 1] = (1.01f - 0.015f * float(k == 2)) * v[4 * k + 3];
+        break;
+      case 6:
+      case 7: {  // corners on the half-pixel lattice: centres on edges, boxes on centres
+        const int px = static_cast<int>(rng() % (2 * kSize - 16)), py = static_cast<int>(rng() % (2 * kSize - 16));
+        for (int k = 0; k < 3; ++k) {
+          const float hx = float(px + static_cast<int>(rng() % 7)) * 0.5f, hy = float(py + static_cast<int>(rng() % 7)) * 0.5f;
+          v[4 * k] = hx * (2.0f / kSize) - 1.0f;  // window x = hx exactly (w = 1)
+          v[4 * k + 1] = hy * (2.0f / kSize) - 1.0f;
+          v[4 * k + 3] = 1.0f;
+        }
+        break;
+      }
+      case 3: v[2] = -2.0f * v[3]; break;  // corner 0 beyond the near plane: clipped
+      case 4:                              // wholly beyond the near plane
+        for (int k = 0; k < 3; ++k) v[4 * k + 2] = -2.0f * v[4 * k + 3];
+        break;
+      case 5:  // larger: a box of more than 4 x 4 centres
+        for (int c = 0; c < 2; ++c) v[4 + c] += 0.1f * v[7];
+        break;
+      default: break;
+    }
+  }
+  project_vertices(sc.pt.data(), 0, sc.win.size(), sc.sp, sc.win.data());
+  return sc;
+}
+
+TEST(Setup, TriagedGroupsDropAndKeepWhatOneTriangleAtATimeDoes) {
+  if (!cpu_has_avx512()) {
+    GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): setup_triangles does not triage here";
+  }
+  constexpr int kTriangles = 16 * 40 + 7;  // a last group of seven
+  const Scene sc = make_tiny_scene(kTriangles, 6u);
+  for (CullFace cull : {CullFace::none, CullFace::back, CullFace::front, CullFace::front_and_back}) {
+    for (FrontFace ff : {FrontFace::ccw, FrontFace::cw}) {
+      const std::string what = "cull " + std::to_string(int(cull)) + " front face " + std::to_string(int(ff));
+      SetupParams one_sp = sc.sp, group_sp = sc.sp;
+      one_sp.cull = group_sp.cull = cull;
+      one_sp.front_face = group_sp.front_face = ff;
+      one_sp.wide = false;
+      group_sp.wide = true;
+      Chunk one, grouped;
+      setup_all(sc, one_sp, one);
+      reset_chunk(grouped, tiles(group_sp));
+      TriangleGroup g;
+      for (int t = 0; t < kTriangles; ++t) {
+        for (int k = 0; k < 3; ++k) g.r[k][g.n] = static_cast<uint32_t>(3 * t + k);
+        g.id[g.n] = static_cast<uint32_t>(t);
+        if (++g.n == kSetupGroup || t + 1 == kTriangles) {
+          setup_triangles(sc.pt.data(), sc.win.data(), g, group_sp, grouped);
+          g.n = 0;
+        }
+      }
+      finish_chunk(group_sp, grouped);
+      EXPECT_EQ(one.counters.culled, grouped.counters.culled) << what;
+      EXPECT_EQ(one.counters.empty, grouped.counters.empty) << what;
+      EXPECT_EQ(one.counters.clipped, grouped.counters.clipped) << what;
+      EXPECT_EQ(one.counters.clipped_away, grouped.counters.clipped_away) << what;
+      ASSERT_EQ(one.tris.size(), grouped.tris.size()) << what;
+      for (size_t i = 0; i < one.tris.size(); ++i) {
+        expect_same_record(one.tris[i], grouped.tris[i], what + ", record " + std::to_string(i));
+      }
+      EXPECT_EQ(one.bins, grouped.bins) << what;
+      if (cull == CullFace::back && ff == FrontFace::ccw) {
+        // The test means something only if every way out is taken.
+        EXPECT_GT(one.counters.culled, 100u);
+        EXPECT_GT(one.counters.empty, 100u);
+        EXPECT_GT(one.counters.clipped, 10u);
+        EXPECT_GT(one.counters.clipped_away, 10u);
+        EXPECT_GT(one.tris.size(), 100u);
+      }
+      if (cull == CullFace::front_and_back) {
+        EXPECT_TRUE(grouped.tris.empty()) << what;
+      }
+    }
+  }
 }
 
 }  // namespace
