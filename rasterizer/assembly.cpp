@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rasterizer/error.h"
+#include "rasterizer/simd.h"
 #include "rasterizer/thread_pool.h"
 
 namespace xh {
@@ -17,6 +18,20 @@ uint32_t VertexSource::at(size_t i) const {
 }
 
 namespace {
+
+// The largest of idx[b, e). The generic build has no unsigned vector maximum (SSE2: it
+// emulates one in four instructions per four indices, 40% of the marking): where the
+// processor has AVX-512 the same loop is compiled for it.
+template <class I> XH_INLINE I max_index_body(const I* idx, size_t b, size_t e) {
+  I top = 0;
+  for (size_t i = b; i < e; ++i) top = std::max(top, idx[i]);
+  return top;
+}
+template <class I> I max_index_generic(const I* idx, size_t b, size_t e) { return max_index_body(idx, b, e); }
+template <class I>
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) I max_index_avx512(const I* idx, size_t b, size_t e) {
+  return max_index_body(idx, b, e);
+}
 
 template <class I>
 void mark_indices(const I* idx, size_t count, const VertexSource& src, ThreadPool& pool,
@@ -32,10 +47,13 @@ void mark_indices(const I* idx, size_t count, const VertexSource& src, ThreadPoo
       // Without restart: the chunk's largest index first (a vectorized pass), then the
       // marks without a test per index (the checking loop was 3% of the 1M-triangle
       // torus's frame). A chunk with a bad index finds it in the loop below.
-      I top = 0;
-      for (size_t i = b; i < e; ++i) top = std::max(top, idx[i]);
+      const I top = cpu_has_avx512() ? max_index_avx512(idx, b, e) : max_index_generic(idx, b, e);
       if (top < src.vertex_count) {
-        for (size_t i = b; i < e; ++i) std::atomic_ref<uint8_t>(marks[idx[i]]).store(1, std::memory_order_relaxed);
+        // Local copies of the pointers: a byte store may alias the captured ones, which
+        // were reloaded after every mark.
+        uint8_t* const m = marks;
+        const I* const ix = idx;
+        for (size_t i = b; i < e; ++i) std::atomic_ref<uint8_t>(m[ix[i]]).store(1, std::memory_order_relaxed);
         return;
       }
     }
