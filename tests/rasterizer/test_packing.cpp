@@ -3,7 +3,9 @@
 // 16 lanes of up to 16 triangles. Each lane must see its own triangle's inputs (varyings,
 // depth, gl_FrontFacing, gl_PrimitiveID), and every pixel its fragments in primitive
 // order; the reference path shades one triangle's block at a time, so the two paths
-// giving the same bytes on order-dependent work is the test.
+// giving the same bytes on order-dependent work is the test. Programs with derivatives
+// batch the partly covered quads of one triangle four at a time instead (QuadBatch): the
+// same test, with the derivatives in the outputs.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -28,18 +30,35 @@ struct PackProbe : ColorProgram {  // ColorProgram's vertex stage
 };
 using ProbeVertex = ColorVertex;
 
+// PackProbe's outputs, with the varyings' fine derivatives in them: each quad must see its
+// own triangle's neighbours (helper lanes included).
+struct QuadProbe : ColorProgram {
+  static constexpr int outputs = 3;
+  static constexpr bool uses_derivatives = true;
+  template <class T>
+  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>& gl, FragmentOutputs<T, 3>& out) const {
+    const T k = select(gl.gl_FrontFacing, T(1.0f), T(0.5f));
+    const tvec4<T> dx = gl.dFdx.color, dy = gl.dFdy.color;
+    out.color[0] = tvec4<T>(in.color.x * k + abs(dx.x) * 8.0f, in.color.y + abs(dy.y) * 8.0f,
+                            in.color.z * gl.gl_FragCoord.z, in.color.w);
+    out.ucolor[1] = gl.gl_PrimitiveID * 2 + select(gl.gl_FrontFacing, int_t<T>(1), int_t<T>(0));
+    out.color[2] = tvec4<T>(dx.x + dy.z, dy.x - dx.w, gl.gl_FragCoord.w, in.color.w);
+  }
+};
+
 // Small triangles of both windings crowded into a 100x80 target, at random depths: most
-// pixels are covered many times, by triangles a few pixels across.
-std::vector<ProbeVertex> crowd(int n) {
+// pixels are covered many times, by triangles a few pixels across. With `mixed`, one in
+// three is some ten pixels across: whole blocks among the small ones' partial ones.
+std::vector<ProbeVertex> crowd(int n, bool mixed) {
   std::mt19937 rng(20261222);
   std::uniform_real_distribution<float> pos(-0.95f, 0.95f), off(-0.05f, 0.05f), z(-0.9f, 0.9f), c(0.0f, 1.0f);
   std::vector<ProbeVertex> v;
   for (int i = 0; i < n; ++i) {
-    const float x = pos(rng), y = pos(rng);
+    const float x = pos(rng), y = pos(rng), size = mixed && i % 3 == 2 ? 4.0f : 1.0f;
     for (int k = 0; k < 3; ++k) {
       ProbeVertex p;
       const float w = 1.0f + 0.5f * c(rng);  // perspective: the varyings' weights differ per lane
-      p.position = tvec4<float>((x + off(rng)) * w, (y + off(rng)) * w, z(rng) * w, w);
+      p.position = tvec4<float>((x + size * off(rng)) * w, (y + size * off(rng)) * w, z(rng) * w, w);
       p.color = tvec4<float>(c(rng), c(rng), c(rng), 0.25f + 0.5f * c(rng));
       v.push_back(p);
     }
@@ -53,6 +72,7 @@ struct Result {
   int lit = 0;  // pixels with an id
 };
 
+template <class Probe>
 Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex>& v) {
   const int w = 100, h = 80;
   Renderer r(threads);
@@ -74,24 +94,27 @@ Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex
   s.depth_func = CompareFunc::lequal;
   s.blend[0] = BlendState::alpha();  // order-dependent: over is not commutative
   s.blend[2] = BlendState::alpha();
-  draw(r, s, fb, PackProbe{}, v);
+  draw(r, s, fb, Probe{}, v);
   Result res{hash(color), hash(ids), hash(hdr), hash(depth), r.last_draw(), 0};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) res.lit += ids.texels<uint32_t>()[size_t(y) * ids.pitch() + x] != 0;
   return res;
 }
 
-TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
-  const std::vector<ProbeVertex> v = crowd(30000);
-  const Result ref = run(1, ShadingPath::scalar, Isa::generic, v);
+// The fast path against the reference path, on 1, 2 and 16 threads and both builds;
+// `fewer`: at most this share of the reference path's blocks are shaded groups.
+template <class Probe> void expect_reference_bytes(bool mixed, double fewer) {
+  const std::vector<ProbeVertex> v = crowd(30000, mixed);
+  const Result ref = run<Probe>(1, ShadingPath::scalar, Isa::generic, v);
   // The work is what the test needs: mostly partial blocks, pixels drawn over many times.
   ASSERT_GT(ref.lit, 6000);
   ASSERT_GT(ref.stats.fragments_written, 2u * ref.lit) << "too little overdraw to test the order";
   ASSERT_GT(ref.stats.early_depth_rejects, 0u);
   for (Isa isa : {Isa::generic, Isa::automatic}) {
     for (int threads : {1, 2, 16}) {
-      const Result fast = run(threads, ShadingPath::simd, isa, v);
-      const std::string what = std::string(isa == Isa::generic ? "generic" : "automatic") + " build, " +
+      const Result fast = run<Probe>(threads, ShadingPath::simd, isa, v);
+      const std::string what = std::string(mixed ? "mixed sizes, " : "small, ") +
+                               (isa == Isa::generic ? "generic" : "automatic") + " build, " +
                                std::to_string(threads) + " threads";
       EXPECT_EQ(fast.color, ref.color) << what << ": the blended rgba8 output";
       EXPECT_EQ(fast.ids, ref.ids) << what << ": gl_PrimitiveID and gl_FrontFacing";
@@ -102,10 +125,21 @@ TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
       EXPECT_EQ(fast.stats.early_depth_rejects, ref.stats.early_depth_rejects) << what;
       EXPECT_EQ(fast.stats.fragments_written, ref.stats.fragments_written) << what;
       // Packed: far fewer groups of 16 lanes than the reference path's blocks.
-      EXPECT_LT(fast.stats.blocks * 3, ref.stats.blocks) << what << ": " << fast.stats.blocks << " groups against "
-                                                         << ref.stats.blocks << " blocks";
+      EXPECT_LT(double(fast.stats.blocks), fewer * double(ref.stats.blocks))
+          << what << ": " << fast.stats.blocks << " groups against " << ref.stats.blocks << " blocks";
     }
   }
+}
+
+TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
+  expect_reference_bytes<PackProbe>(false, 1.0 / 3.0);
+  expect_reference_bytes<PackProbe>(true, 0.5);
+}
+// Batches hold one triangle's quads, so they save fewer groups (0.85 and 0.81 of the
+// blocks here).
+TEST(QuadBatching, CrowdedSmallTrianglesWithDerivativesGiveTheReferenceBytes) {
+  expect_reference_bytes<QuadProbe>(false, 0.9);
+  expect_reference_bytes<QuadProbe>(true, 0.9);
 }
 
 }  // namespace
