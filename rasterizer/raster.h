@@ -1222,6 +1222,25 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
   }
 }
 
+// Requests the lines of the pixels [x0, x1] x [y0, y1] of every attachment, for writing.
+XH_INLINE void prefetch_tile(const RasterJob& job, int x0, int y0, int x1, int y1) {
+  auto rows = [&](const Texture* t) {
+    if (!t) return;
+    const size_t bpp = format_bytes(t->format());
+    const size_t pitch = static_cast<size_t>(t->pitch()) * bpp;
+    const uintptr_t base = reinterpret_cast<uintptr_t>(t->data());
+    for (int y = y0; y <= y1; ++y) {
+      const uintptr_t row = base + size_t(y) * pitch;
+      const uintptr_t p1 = row + size_t(x1) * bpp + bpp - 1;
+      for (uintptr_t p = (row + size_t(x0) * bpp) & ~uintptr_t(63); p <= p1; p += 64) {
+        __builtin_prefetch(reinterpret_cast<const void*>(p), 1);
+      }
+    }
+  };
+  if (job.depth_test) rows(job.fb.depth);
+  for (const Texture* t : job.fb.color) rows(t);
+}
+
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   const SetupParams& sp = *job.sp;
@@ -1233,11 +1252,19 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   if (rx0 > rx1 || ry0 > ry1) return;
   RasterCounters counters;  // local: neighbouring tiles' counters share cache lines
   PackFor<P, Scalar, Wide> pack(job, prog, counters, tx * kTileSize, ty * kTileSize);
+  size_t binned = 0;
+  for (size_t c = 0; c < job.num_chunks; ++c) binned += job.chunks[c].bins[tile].size();
   if constexpr (kPackPixels<P, Scalar>) {  // kPackTileMin
-    size_t binned = 0;
-    for (size_t c = 0; c < job.num_chunks; ++c) binned += job.chunks[c].bins[tile].size();
     if (binned < kPackTileMin) pack.most = 0;
   }
+  // A tile of many small primitives touches most of its depth and colour lines, each
+  // first at some triangle's early depth test or colour write, at a cache miss's full
+  // latency: they are all requested here (for writing: every one is written). Done for
+  // every tile, the 1M torus with Diffuse on 2 threads went 28.2 -> 27.5 ms at 1080p and
+  // 13.9 -> 13.2 ms at 512x512, but the 6k torus, a few larger triangles a tile, 2.40 ->
+  // 2.48 ms at 1080p: hence only tiles of many primitives. A post pass requests its rows
+  // as it goes (PrefetchRows).
+  if (!is_post_pass<P> && binned >= kPackTileMin) prefetch_tile(job, rx0, ry0, rx1, ry1);
   for (size_t c = 0; c < job.num_chunks; ++c) {
     const Chunk& chunk = job.chunks[c];
     const std::vector<uint32_t>& bin = chunk.bins[tile];

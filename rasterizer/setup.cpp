@@ -414,13 +414,67 @@ XH_FLATTEN void project_vertices_generic(const float* pt, size_t begin, size_t e
                                          WinVertex* win) {
   project_vertices_body(pt, begin, end, sp, win);
 }
-// The same scalar operations, compiled where the processor has AVX-512 (sp.wide): the
-// generic build's std::floor is a call into libm (x86-64 has no rounding instruction
-// before SSE4.1), two per vertex, and projection took longer than the vertex stage on
-// the 1M-triangle torus (4.5% of its frame against 3.2%).
+// project's std::clamp(std::floor(t * kSubpixels + 0.5), -lim, lim), in lanes.
+__attribute__((target("avx512f,avx512dq,avx512vl"))) inline v8d snap_lanes(v8d t) {
+  constexpr double lim = double(kGuardBand) * kSubpixels;
+  // The masked forms with a zero source: the plain ones' undefined source draws GCC 12's
+  // -Wmaybe-uninitialized from inside its header.
+  v8d r = reinterpret_cast<v8d>(_mm512_mask_roundscale_pd(_mm512_setzero_pd(), 0xFF,
+                                                          reinterpret_cast<__m512d>(t * double(kSubpixels) + 0.5),
+                                                          _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+  r = r < -lim ? v8d{} - lim : r;
+  r = lim < r ? v8d{} + lim : r;
+  return r;
+}
+// Where the processor has AVX-512 (sp.wide): the same operations on eight vertices at
+// once, as the lanes of vectors of doubles, each lane in the scalar body's order (so the
+// same bits; x - x == 0 is std::isfinite, roundscale towards -inf is std::floor); the
+// last few vertices go through the scalar body. One vertex at a time, projection took 3%
+// of the 1M-triangle torus's frame (the generic build's std::floor is a call into libm:
+// x86-64 has no rounding instruction before SSE4.1).
 __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_vertices_avx512(
     const float* pt, size_t begin, size_t end, const SetupParams& sp, WinVertex* win) {
-  project_vertices_body(pt, begin, end, sp, win);
+  typedef int32_t v8i __attribute__((vector_size(32)));
+  const size_t stride = static_cast<size_t>(sp.stride);
+  const double sx = sp.vp_w * 0.5, sy = sp.vp_h * 0.5;
+  size_t i = begin;
+  for (; i + 8 <= end; i += 8) {
+    alignas(32) float c[4][8];
+    for (int l = 0; l < 8; ++l) {
+      const float* v = pt + (i + l) * stride;
+      for (int k = 0; k < 4; ++k) c[k][l] = v[k];
+    }
+    v8f f[4];
+    v8d d[4];
+    v8l finite = v8l{} - 1;
+    for (int k = 0; k < 4; ++k) {
+      std::memcpy(&f[k], c[k], sizeof(f[k]));
+      finite &= __builtin_convertvector((f[k] - f[k]) == 0.0f, v8l);
+      d[k] = __builtin_convertvector(f[k], v8d);
+    }
+    const v8d x = d[0], y = d[1], z = d[2], w = d[3];
+    const v8d dist[kPlanes] = {z + w, w - z, x - sp.gx0 * w, sp.gx1 * w - x, y - sp.gy0 * w, sp.gy1 * w - y};
+    v8l code = {};
+    for (int p = 0; p < kPlanes; ++p) code |= (dist[p] < 0.0) & (int64_t(1) << p);
+    code = finite ? code : v8l{} + int64_t(kNonFinite);
+    // Inside every plane yet w = 0 is the eye point itself: not projectable.
+    code = (code == 0) & !(w > 0.0) ? v8l{} + int64_t(kNonFinite) : code;
+    const v8d xw = sp.vp_x + (x / w + 1.0) * sx, yw = sp.vp_y + (y / w + 1.0) * sy;
+    const v8d X = snap_lanes(xw), Y = snap_lanes(yw);
+    alignas(32) int32_t ox[8], oy[8];
+    alignas(64) int64_t oc[8];
+    // Lanes that are not projected (an outcode) hold any value here: 0 below.
+    const v8i xi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(X)));
+    const v8i yi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(Y)));
+    std::memcpy(ox, &xi, sizeof(ox));
+    std::memcpy(oy, &yi, sizeof(oy));
+    std::memcpy(oc, &code, sizeof(oc));
+    for (int l = 0; l < 8; ++l) {
+      const uint32_t cl = static_cast<uint32_t>(oc[l]);
+      win[i + l] = cl ? WinVertex{0, 0, cl} : WinVertex{ox[l], oy[l], 0};
+    }
+  }
+  project_vertices_body(pt, i, end, sp, win);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -157,6 +158,73 @@ TEST(Setup, PlaneBatchesGiveTheSameBitsOnEitherInstructionSet) {
   for (size_t i = 0; i < a.tris.size(); ++i) expect_same_record(a.tris[i], b.tris[i], "record " + std::to_string(i));
   EXPECT_EQ(a.counters.empty, b.counters.empty);
   EXPECT_EQ(a.bins, b.bins);
+}
+
+// Projection (project_vertices) gives the same window vertices and outcodes, bit for bit,
+// in eight-vertex vectors (AVX-512) as one vertex at a time: ordinary vertices, ones on
+// the snapping's rounding boundaries, outside each clip plane and the guard band, with
+// w = 0 and w < 0, and with NaN and infinite coordinates; with varyings between the
+// positions (stride 7), over ranges that are not whole vectors.
+TEST(Setup, ProjectionGivesTheSameVerticesOnEitherInstructionSet) {
+  if (!cpu_has_avx512()) {
+    GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): only the generic projection can run here";
+  }
+  DrawState s;
+  s.viewport = {3, -5, 300, 200};
+  constexpr int kStride = 7, kVertices = 1203;
+  SetupParams generic = make_setup_params(s, 320, 240, kStride), wide = generic;
+  generic.wide = false;
+  wide.wide = true;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(-1.2f, 1.2f), ww(0.2f, 3.0f);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> pt(size_t(kVertices) * kStride, 0.5f);
+  for (int i = 0; i < kVertices; ++i) {
+    float* v = &pt[size_t(i) * kStride];
+    const float w = ww(rng);
+    v[0] = u(rng) * w;
+    v[1] = u(rng) * w;
+    v[2] = u(rng) * w;
+    v[3] = w;
+    switch (i % 16) {
+      case 0: v[3] = 0.0f; v[0] = v[1] = v[2] = 0.0f; break;  // the eye point
+      case 1: v[3] = -w; break;
+      case 2: v[0] = nan; break;
+      case 3: v[1] = inf; break;
+      case 4: v[2] = -inf; break;
+      case 5: v[3] = nan; break;
+      case 6: v[0] = 1e6f * w; break;  // beyond the guard band
+      case 7: v[2] = 1.5f * w; break;  // beyond the far plane
+      case 8:  // window x = 3 + (x / w + 1) 150 on a half sub-pixel: x / w = k / 76800 - 1
+        v[3] = 1.0f;
+        v[0] = float(int(rng() % 153600) + 0.5) / 76800.0f - 1.0f;
+        break;
+      case 9: v[3] = 1e-30f; v[0] = v[1] = v[2] = 0.0f; break;  // tiny w
+      default: break;
+    }
+  }
+  std::vector<WinVertex> a(kVertices), b(kVertices);
+  for (size_t begin : {size_t(0), size_t(5)}) {
+    for (size_t end : {size_t(kVertices), size_t(kVertices - 6), size_t(begin + 3)}) {
+      project_vertices(pt.data(), begin, end, generic, a.data());
+      project_vertices(pt.data(), begin, end, wide, b.data());
+      for (size_t i = begin; i < end; ++i) {
+        EXPECT_EQ(a[i].X, b[i].X) << "vertex " << i;
+        EXPECT_EQ(a[i].Y, b[i].Y) << "vertex " << i;
+        EXPECT_EQ(a[i].outcode, b[i].outcode) << "vertex " << i;
+      }
+    }
+  }
+  // Each kind of vertex occurred.
+  int projected = 0, outside = 0, nonfinite = 0;
+  for (const WinVertex& v : a) {
+    projected += v.outcode == 0;
+    nonfinite += v.outcode == kNonFinite;
+    outside += v.outcode != 0 && v.outcode != kNonFinite;
+  }
+  EXPECT_GT(projected, 300);
+  EXPECT_GT(outside, 100);
+  EXPECT_GT(nonfinite, 200);
 }
 
 // Triangles of a pixel or two, the most a triage decides: boxes of no centre to a few
