@@ -664,6 +664,13 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
 // change from row to row (the textures, their column ranges, bytes per texel) is worked
 // out once per tile: per block row, the 16 texture slots, a call for the texel size and
 // six divisions cost 6% of a pass that writes a constant, 2.5% of Sobel's.
+// Requests the cache lines of the bytes at addresses [first, last], for writing if Write.
+template <bool Write> XH_INLINE void request_lines(uintptr_t first, uintptr_t last) {
+  for (uintptr_t p = first & ~uintptr_t(63); p <= last; p += 64) {
+    __builtin_prefetch(reinterpret_cast<const void*>(p), Write ? 1 : 0);
+  }
+}
+
 struct PrefetchRows {
   PrefetchRows() = default;
   struct Rows {  // set by add
@@ -722,9 +729,7 @@ struct PrefetchRows {
       b = std::min<int64_t>(b + r.margin, r.height - 1);
       for (int64_t y = a; y <= b; ++y) {
         const std::byte* row = r.data + size_t(y) * r.pitch;
-        const uintptr_t p0 = reinterpret_cast<uintptr_t>(row + r.lo) & ~uintptr_t(63);
-        const uintptr_t p1 = reinterpret_cast<uintptr_t>(row + r.hi);
-        for (uintptr_t p = p0; p <= p1; p += 64) __builtin_prefetch(reinterpret_cast<const void*>(p));
+        request_lines<false>(reinterpret_cast<uintptr_t>(row + r.lo), reinterpret_cast<uintptr_t>(row + r.hi));
       }
     }
   }
@@ -1231,10 +1236,7 @@ XH_INLINE void prefetch_tile(const RasterJob& job, int x0, int y0, int x1, int y
     const uintptr_t base = reinterpret_cast<uintptr_t>(t->data());
     for (int y = y0; y <= y1; ++y) {
       const uintptr_t row = base + size_t(y) * pitch;
-      const uintptr_t p1 = row + size_t(x1) * bpp + bpp - 1;
-      for (uintptr_t p = (row + size_t(x0) * bpp) & ~uintptr_t(63); p <= p1; p += 64) {
-        __builtin_prefetch(reinterpret_cast<const void*>(p), 1);
-      }
+      request_lines<true>(row + size_t(x0) * bpp, row + size_t(x1) * bpp + bpp - 1);
     }
   };
   if (job.depth_test) rows(job.fb.depth);

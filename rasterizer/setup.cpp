@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <cpuid.h>
-#include <cstddef>
 #include <cstring>
 #include <limits>
 
@@ -665,7 +664,7 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   const v16i nx = x1 - x0, ny = y1 - y0;  // one less than the centres across
   const v16i reach = v16i{} + 16 * kSubpixels;
   const uint32_t testable = bits((nx < 4) & (ny < 4) & (maxX - minX < reach) & (maxY - minY < reach));
-  uint32_t candidates = inside & ~zero & ~culled & ~box_empty & testable;
+  const uint32_t candidates = inside & ~zero & ~culled & ~box_empty & testable;
   uint32_t covered = 0;
   if (candidates) {
     // Counter-clockwise corners a, b, c; edge k runs from corner k + 1 to corner k + 2.
