@@ -1036,6 +1036,98 @@ using PackFor = std::conditional_t<kPackPixels<P, Scalar>, PixelPack<P, Wide>, N
 template <class P, bool Scalar>
 inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
 
+// What becomes of a block of triangle t with coverage `cov` (after the edge tests): its
+// pixels wait in the pack, its partly covered quads in the batch, or it is shaded.
+template <class P, bool Scalar, bool Wide, int K>
+XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri& t, const TriVaryings<K>& tv,
+                            int bx, int by, uint32_t cov, RasterCounters& counters,
+                            PackFor<P, Scalar, Wide>& pack, QuadBatch& batch) {
+  if constexpr (kPackPixels<P, Scalar>) {
+    // A partly covered block's pixels wait in the pack, past the early depth test
+    // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
+    const BlockPlace place{bx, by};
+    if (__builtin_popcount(cov) <= pack.most) {
+      if (job.depth_test) {
+        const OneTri<K> one{t, tv};
+        const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
+        cov = early_depth_test<Wide>(job, place, z, cov, counters);
+        if (!cov) return;
+      }
+      counters.helpers += __builtin_popcount(helper_lanes(cov) & place.area(*job.sp));
+      pack.add(t, tv, bx, by, cov);
+      return;
+    }
+    if (pack.overlaps(bx, by, cov)) pack.flush();
+  }
+  if constexpr (kBatchQuads<P, Scalar>) {
+    const uint32_t quads = covered_quads(cov);
+    if (quads != 0x0505u) {
+      for (uint32_t m = quads; m; m &= m - 1) {
+        if (batch.add(bx, by, __builtin_ctz(m), cov)) {
+          shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
+          batch.clear();
+        }
+      }
+      return;
+    }
+  }
+  shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
+}
+
+// A triangle's last, partly filled quad batch (kBatchQuads).
+template <class P, bool Scalar, bool Wide, int K>
+XH_INLINE void finish_batch(const RasterJob& job, const P& prog, const SetupTri& t, const TriVaryings<K>& tv,
+                            QuadBatch& batch, RasterCounters& counters) {
+  if constexpr (kBatchQuads<P, Scalar>) {
+    if (batch.n > 0) {
+      batch.pad();
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
+    }
+  }
+}
+
+// Coverage of a triangle whose pixels [x0, x1] x [y0, y1] lie in the 4x4 blocks from
+// (bx0, by0) (a box of at most 16 x 16 pixels), one mask per block of the box in raster
+// order, where every edge value over those 16x16 pixel centres fits 32 bits; false where
+// one may not (a large triangle's corner in this tile). Whether any block is covered is
+// `any`. The common case of a dense mesh (about 95% of the 100k torus's triangles at
+// 1080p, nearly all of the 1M torus's): the block loop's whole-block accept and reject,
+// branches on each edge at each block, mispredict there; three edge tests without
+// branches cost less. They give the same masks: a sample is inside iff all three values
+// are >= 0, iff their OR is.
+template <bool Wide>
+XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1,
+                              uint32_t cov[16], bool& any) {
+  using simd_detail::v16i;
+  const int64_t sx = pixel_centre(bx0), sy = pixel_centre(by0);
+  int32_t e[3];
+  v16i step[3];
+  const v16i lane_x = __builtin_convertvector(kLaneX, v16i) * kSubpixels;
+  const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
+  for (int k = 0; k < 3; ++k) {
+    // Values move from e(bx0, by0) by at most (|A| + |B|) 15 kSubpixels over the 16x16
+    // centres; below 2^30 each, |value| < 2^31 everywhere, and so every partial sum below.
+    const int64_t ek = edge_at(t, k, sx, sy);
+    const int64_t span = (std::abs(int64_t(t.A[k])) + std::abs(int64_t(t.B[k]))) * 15 * kSubpixels;
+    if (span >= (int64_t(1) << 30) || ek >= (int64_t(1) << 30) || ek <= -(int64_t(1) << 30)) return false;
+    e[k] = static_cast<int32_t>(ek);
+    step[k] = lane_x * t.A[k] + lane_y * t.B[k];
+  }
+  uint32_t all = 0;
+  int j = 0;
+  for (int by = by0; by <= y1; by += 4) {
+    for (int bx = bx0; bx <= x1; bx += 4, ++j) {
+      const int32_t ox = (bx - bx0) * kSubpixels, oy = (by - by0) * kSubpixels;
+      v16i any_out = v16i{};
+      for (int k = 0; k < 3; ++k) any_out |= vint(e[k] + t.A[k] * ox + t.B[k] * oy).v + step[k];
+      cov[j] = rect_mask(bx, by, x0, y0, x1, y1) & ~lane_bits<Wide>(vmask(any_out < 0));
+      all |= cov[j];
+    }
+  }
+  any = all != 0;
+  return true;
+}
+
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
                                RasterCounters& counters, PackFor<P, Scalar, Wide>& pack) {
@@ -1043,6 +1135,25 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
   const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
+  // The fast path of a sampling program gathers the quads of blocks the triangle covers
+  // only in part, four at a time (kBatchQuads).
+  [[maybe_unused]] QuadBatch batch;
+
+  const int bx0 = x0 & ~3, by0 = y0 & ~3;
+  uint32_t small[16];
+  bool any = false;
+  if (x1 - bx0 < 16 && y1 - by0 < 16 && small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, small, any)) {
+    if (!any) return;  // its varyings unread
+    const TriVaryings<K> tv = make_varyings<P>(job, t);
+    int j = 0;
+    for (int by = by0; by <= y1; by += 4) {
+      for (int bx = bx0; bx <= x1; bx += 4, ++j) {
+        if (small[j]) raster_block<P, Scalar, Wide>(job, prog, t, tv, bx, by, small[j], counters, pack, batch);
+      }
+    }
+    finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
+    return;
+  }
 
   const TriVaryings<K> tv = make_varyings<P>(job, t);
 
@@ -1072,9 +1183,6 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
     const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
     for (int k = 0; k < 3; ++k) step[k] = lane_x * t.A[k] + lane_y * t.B[k];
   }
-  // The fast path of a sampling program gathers the quads of blocks the triangle covers
-  // only in part, four at a time (kBatchQuads).
-  [[maybe_unused]] QuadBatch batch;
   [[maybe_unused]] const PrefetchRows prefetch = is_post_pass<P> ? PrefetchRows(job, x0, x1) : PrefetchRows();
   for (int by = y0 & ~3; by <= y1; by += 4) {
     if constexpr (is_post_pass<P>) prefetch.request(by + 4, std::min(by + 7, y1));
@@ -1106,44 +1214,10 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       }
       if (cov && partial) cov &= lane_bits<Wide>(vmask(inside));
       if (!cov) continue;
-      if constexpr (kPackPixels<P, Scalar>) {
-        // A partly covered block's pixels wait in the pack, past the early depth test
-        // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
-        const BlockPlace place{bx, by};
-        if (__builtin_popcount(cov) <= pack.most) {
-          if (job.depth_test) {
-            const OneTri<K> one{t, tv};
-            const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
-            cov = early_depth_test<Wide>(job, place, z, cov, counters);
-            if (!cov) continue;
-          }
-          counters.helpers += __builtin_popcount(helper_lanes(cov) & place.area(*job.sp));
-          pack.add(t, tv, bx, by, cov);
-          continue;
-        }
-        if (pack.overlaps(bx, by, cov)) pack.flush();
-      }
-      if constexpr (kBatchQuads<P, Scalar>) {
-        const uint32_t quads = covered_quads(cov);
-        if (quads != 0x0505u) {
-          for (uint32_t m = quads; m; m &= m - 1) {
-            if (batch.add(bx, by, __builtin_ctz(m), cov)) {
-              shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
-              batch.clear();
-            }
-          }
-          continue;
-        }
-      }
-      shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
+      raster_block<P, Scalar, Wide>(job, prog, t, tv, bx, by, cov, counters, pack, batch);
     }
   }
-  if constexpr (kBatchQuads<P, Scalar>) {
-    if (batch.n > 0) {
-      batch.pad();
-      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
-    }
-  }
+  finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
 }
 
 // A point: every pixel of its box (setup.h).

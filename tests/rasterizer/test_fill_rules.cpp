@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "tests/rasterizer/helpers.h"
@@ -239,6 +240,54 @@ TEST(FillRules, MatchesAReferenceRasterizerPixelForPixel) {
             << "triangle " << rep << " (" << xs[0] << "," << ys[0] << ") (" << xs[1] << ","
             << ys[1] << ") (" << xs[2] << "," << ys[2] << ") pixel " << x << "," << y;
       }
+    }
+  }
+}
+
+// Triangles of 8 to 24 pixels across on a target of four tiles, so that their boxes lie
+// either side of the 16 x 16 pixels that the tiles cover without a block loop
+// (small_coverage in raster.h), start at every offset in a block and are cut by tile
+// borders and by a scissor box that ends inside a block: the same pixels as the
+// reference, each drawn once, with either instruction set.
+TEST(FillRules, TrianglesAroundTheSmallBoxLimitMatchTheReferenceOnEitherInstructionSet) {
+  std::vector<Isa> isas = {Isa::generic};
+  if (cpu_has_avx512()) isas.push_back(Isa::avx512);
+  else std::printf("note: this processor has no AVX-512; only the generic build is compared\n");
+  std::mt19937 rng(1616);
+  Renderer r(2);
+  for (int rep = 0; rep < 400; ++rep) {
+    const int span = std::uniform_int_distribution<int>(4 * 256, 12 * 256)(rng);
+    double xs[3], ys[3];
+    random_snapped_triangle(rng, 0, 128 * 256, span, xs, ys);
+    for (const Isa isa : isas) {
+      CountTarget t(128, 128);
+      t.state.scissor = {true, 5, 3, 97 - 5, 101 - 3};  // pixels [5, 96] x [3, 100]
+      r.set_isa(isa);
+      std::vector<CountVertex> v;
+      for (int k = 0; k < 3; ++k) v.push_back(pv(ndc_x(xs[k], 128), ndc_y(ys[k], 128)));
+      draw(r, t.state, t.fb, CountProgram{}, v);
+      // Every pixel of the triangle's box and a margin against the reference; none
+      // drawn outside it.
+      const int bx0 = std::max(0, int(std::floor(std::min({xs[0], xs[1], xs[2]}))) - 1);
+      const int bx1 = std::min(127, int(std::ceil(std::max({xs[0], xs[1], xs[2]}))) + 1);
+      const int by0 = std::max(0, int(std::floor(std::min({ys[0], ys[1], ys[2]}))) - 1);
+      const int by1 = std::min(127, int(std::ceil(std::max({ys[0], ys[1], ys[2]}))) + 1);
+      float inside = 0.0f, everywhere = 0.0f;
+      for (int y = 0; y < 128; ++y) {
+        for (int x = 0; x < 128; ++x) everywhere += t.at(x, y);
+      }
+      for (int y = by0; y <= by1; ++y) {
+        for (int x = bx0; x <= bx1; ++x) {
+          const bool scissored = x < 5 || x > 96 || y < 3 || y > 100;
+          const bool want = !scissored && reference_covers(xs, ys, x + 0.5, y + 0.5);
+          inside += t.at(x, y);
+          ASSERT_EQ(t.at(x, y), want ? 1.0f : 0.0f)
+              << (isa == Isa::generic ? "generic" : "avx512") << " triangle " << rep << " (" << xs[0] << ","
+              << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << "," << ys[2] << ") pixel " << x
+              << "," << y;
+        }
+      }
+      ASSERT_EQ(everywhere, inside) << "triangle " << rep << " drew pixels outside its box";
     }
   }
 }
