@@ -813,10 +813,14 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void scatte
   _mm512_mask_i32scatter_epi32(base, static_cast<__mmask16>(cov), reinterpret_cast<__m512i>(idx),
                                reinterpret_cast<__m512i>(v), 4);
 }
-// The lanes `cov` of v stored one after another from dst (lowest lane first).
+// The lanes `cov` of v stored one after another from dst (lowest lane first), and zeros
+// after them up to dst[15]: dst must have room for 16. Compressed in a register and
+// stored whole: the compressing store (vpcompressd to memory) is microcoded on Zen 4 and 5,
+// and the sample right after each of the pack's two was 7% of the tile function's on the
+// 100k torus.
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void compress_avx512(
     int32_t* dst, uint32_t cov, const simd_detail::v16i& v) {
-  _mm512_mask_compressstoreu_epi32(dst, static_cast<__mmask16>(cov), reinterpret_cast<__m512i>(v));
+  _mm512_storeu_si512(dst, _mm512_maskz_compress_epi32(static_cast<__mmask16>(cov), reinterpret_cast<__m512i>(v)));
 }
 
 // Lanes of a pack: pixel (px[i], py[i]); unused lanes repeat lane 0 (loads stay in the

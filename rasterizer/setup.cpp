@@ -232,13 +232,17 @@ __attribute__((noinline)) void flush_planes(const SetupParams& sp, Chunk& chunk)
       const double r = zmax > 0.0 ? std::ldexp(1.0, e - 1 - 23) : std::ldexp(1.0, -149);
       z0 += m * double(sp.offset_factor) + r * double(sp.offset_units);
     }
-    for (int k = 0; k < 3; ++k) {
-      t.a1[k] = static_cast<float>(pl.a1[k][l]);
-      t.a2[k] = static_cast<float>(pl.a2[k][l]);
-      t.q[k] = static_cast<float>(pl.q[k][l]);
-      t.z[k] = static_cast<float>(pl.z[k][l]);
-    }
+    // The planes go straight into the appended record: written into the batch's copy
+    // first, they were still in the store buffer when the copy read them back in wider
+    // loads, which cannot be forwarded from narrower stores and wait for them.
     append_triangle(t, sp, chunk);
+    SetupTri& r = chunk.tris.back();
+    for (int k = 0; k < 3; ++k) {
+      r.a1[k] = static_cast<float>(pl.a1[k][l]);
+      r.a2[k] = static_cast<float>(pl.a2[k][l]);
+      r.q[k] = static_cast<float>(pl.q[k][l]);
+      r.z[k] = static_cast<float>(pl.z[k][l]);
+    }
   }
   b.n = 0;
 }
@@ -255,6 +259,35 @@ XH_INLINE bool covers_a_centre(const SetupTri& t) {
     }
   }
   return false;
+}
+
+// The end of a piece's setup, once its edges, box and facing are in t (the batch's next
+// record): a small piece whose box holds a few pixel centres may still cover none of them
+// (the 1M-triangle torus at 1080p: a third of the triangles that survive culling). Those
+// centres are tested here, exactly as the tile does (raster.h), and a piece that covers
+// none is dropped before its planes are computed, stored, binned and walked. Then the
+// batch's lane: its clip-space vertices are read only now.
+// `covered`: the piece is known to cover a pixel centre (triage_avx512 tested it).
+XH_INLINE void finish_piece(SetupTri& t, const Source& src, const SetupParams& sp, Chunk& chunk, bool covered) {
+  if (!covered && int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox && !covers_a_centre(t)) {
+    ++chunk.counters.empty;
+    return;
+  }
+  PlaneBatch& batch = chunk.pending;
+  const int l = batch.n;
+  batch.ox[l] = t.ox();
+  batch.oy[l] = t.oy();
+  for (int i = 0; i < 3; ++i) {
+    batch.x[i][l] = src.pos[i][0];
+    batch.y[i][l] = src.pos[i][1];
+    batch.z[i][l] = src.pos[i][2];
+    batch.w[i][l] = src.pos[i][3];
+  }
+  t.w1 = src.pos[1][3];
+  t.w2 = src.pos[2][3];
+  for (int k = 0; k < 3; ++k) t.v[k] = src.v[k];
+  t.prim_id = src.prim_id;
+  if (++batch.n == PlaneBatch::kLanes) flush_planes(sp, chunk);
 }
 
 // Sets up one counter-clockwise-or-not piece with corners a, b, c (snapped) of the
@@ -313,31 +346,9 @@ XH_INLINE void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Sourc
     const bool top_left = dy < 0 || (dy == 0 && dx < 0);
     if (!top_left) t.C[k] -= 1;
   }
-  // A small piece whose box holds a few pixel centres may still cover none of them (the
-  // 1M-triangle torus at 1080p: a third of the triangles that survive culling). Those
-  // centres are tested here, exactly as the tile does (raster.h), and a piece that covers
-  // none is dropped before its planes are computed, stored, binned and walked.
-  if (!covered && int64_t(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) <= kSmallBox && !covers_a_centre(t)) {
-    ++chunk.counters.empty;
-    return;
-  }
-  const int l = batch.n;
-  batch.ox[l] = t.ox();
-  batch.oy[l] = t.oy();
-  for (int i = 0; i < 3; ++i) {
-    batch.x[i][l] = src.pos[i][0];
-    batch.y[i][l] = src.pos[i][1];
-    batch.z[i][l] = src.pos[i][2];
-    batch.w[i][l] = src.pos[i][3];
-  }
-  t.w1 = src.pos[1][3];
-  t.w2 = src.pos[2][3];
-  for (int k = 0; k < 3; ++k) t.v[k] = src.v[k];
-  t.prim_id = src.prim_id;
   t.front = front;
-  if (++batch.n == PlaneBatch::kLanes) flush_planes(sp, chunk);
+  finish_piece(t, src, sp, chunk, covered);
 }
-
 }  // namespace
 
 SetupParams make_setup_params(const DrawState& s, int fb_width, int fb_height, int stride) {
@@ -486,23 +497,27 @@ void project_vertices(const float* pt, size_t begin, size_t end, const SetupPara
 
 namespace {
 
-XH_INLINE void setup_triangle_body(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
-                                   uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk,
-                                   bool covered = false) {
-  // The records a chunk appends were read in the last frame's tile phase by whichever
-  // worker drew each tile, so their lines are mostly shared with the other core, and a
-  // store to a shared line waits for the other copy to be invalidated: with the store
-  // queue full of such stores setup stalled (the teapot at 512x512, 2 threads: 0.51 ms
-  // against 0.36 in a sitting where the cores' copies cost less). Asking for the lines of
-  // the record eight ahead (of the slot this triangle's record would take: the batch's
-  // records are appended together) overlaps those waits; the vector keeps its capacity
-  // from frame to frame, so those slots are allocated memory.
+// The records a chunk appends were read in the last frame's tile phase by whichever
+// worker drew each tile, so their lines are mostly shared with the other core, and a
+// store to a shared line waits for the other copy to be invalidated: with the store
+// queue full of such stores setup stalled (the teapot at 512x512, 2 threads: 0.51 ms
+// against 0.36 in a sitting where the cores' copies cost less). Asking for the lines of
+// the record eight ahead (of the slot this triangle's record would take: the batch's
+// records are appended together) overlaps those waits; the vector keeps its capacity
+// from frame to frame, so those slots are allocated memory.
+XH_INLINE void prefetch_record_slot(const Chunk& chunk) {
   if (const size_t ahead = chunk.tris.size() + chunk.pending.n + 8; ahead < chunk.tris.capacity()) {
     const char* p = reinterpret_cast<const char*>(chunk.tris.data() + ahead);
     prefetch_for_write(p);
     prefetch_for_write(p + 64);
     prefetch_for_write(p + sizeof(SetupTri) - 1);
   }
+}
+
+XH_INLINE void setup_triangle_body(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
+                                   uint32_t r2, uint32_t prim_id, const SetupParams& sp, Chunk& chunk,
+                                   bool covered = false) {
+  prefetch_record_slot(chunk);
   const uint32_t c0 = win[r0].outcode, c1 = win[r1].outcode, c2 = win[r2].outcode;
   // Non-finite positions have no defined window position: the primitive is dropped, as
   // one entirely outside one plane is.
@@ -589,6 +604,15 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline uint32_t bi
   return static_cast<uint32_t>(_mm512_movepi32_mask(reinterpret_cast<__m512i>(m)));
 }
 
+// What the triage worked out for the kept triangles of a group that lie inside every clip
+// plane (bits `inside`): setup_piece's edges, box and facing, lane by lane.
+struct TriagedLanes {
+  uint32_t inside = 0, front = 0;
+  alignas(64) int32_t A[3][kSetupGroup], B[3][kSetupGroup];
+  alignas(64) int64_t C[3][kSetupGroup];
+  alignas(64) int32_t x0[kSetupGroup], y0[kSetupGroup], x1[kSetupGroup], y1[kSetupGroup];
+};
+
 // Which triangles of a group setup_triangle must see, as bits: the others are dropped
 // here, sixteen at a time in the lanes of vectors, and counted as setup_piece would count
 // them. Only triangles inside every clip plane are decided here, and only with the same
@@ -602,7 +626,8 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
                                                                                      const TriangleGroup& g,
                                                                                      const SetupParams& sp,
                                                                                      SetupCounters& counters,
-                                                                                     uint32_t& known) {
+                                                                                     uint32_t& known,
+                                                                                     TriagedLanes& out) {
   using simd_detail::v16i;
   typedef uint32_t v16u __attribute__((vector_size(64)));
   typedef int32_t v8i __attribute__((vector_size(32)));
@@ -665,14 +690,43 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   const v16i reach = v16i{} + 16 * kSubpixels;
   const uint32_t testable = bits((nx < 4) & (ny < 4) & (maxX - minX < reach) & (maxY - minY < reach));
   const uint32_t candidates = inside & ~zero & ~culled & ~box_empty & testable;
+  // Counter-clockwise corners a, b, c; edge k runs from corner k + 1 to corner k + 2.
+  const v16i ccwm = reinterpret_cast<v16i>(_mm512_movm_epi32(static_cast<__mmask16>(ccw)));
+  const v16i bX = ccwm ? X[1] : X[2], bY = ccwm ? Y[1] : Y[2];
+  const v16i cX = ccwm ? X[2] : X[1], cY = ccwm ? Y[2] : Y[1];
+  const v16i iX[3] = {bX, cX, X[0]}, iY[3] = {bY, cY, Y[0]};
+  const v16i jX[3] = {cX, X[0], bX}, jY[3] = {cY, Y[0], bY};
+  // The kept lanes inside every plane: setup_piece's edges (A = -dy, B = dx, C with the
+  // top-left bias, as below: exact, in 64 bits) and box, for setup_triaged. Differences
+  // are unsigned: lanes that are not kept may hold any value.
+  out.inside = inside & ~zero & ~culled & ~box_empty;
+  if (out.inside) {
+    typedef int32_t v8i32 __attribute__((vector_size(32)));
+    for (int k = 0; k < 3; ++k) {
+      const v16i dx = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jX[k]) - reinterpret_cast<v16u>(iX[k]));
+      const v16i dy = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jY[k]) - reinterpret_cast<v16u>(iY[k]));
+      const v16i A = reinterpret_cast<v16i>(v16u{} - reinterpret_cast<v16u>(dy)), B = dx;
+      const v16i bias = ((dy < 0) | ((dy == 0) & (dx < 0))) + 1;  // 0 on a top or left edge
+      std::memcpy(out.A[k], &A, sizeof(A));
+      std::memcpy(out.B[k], &B, sizeof(B));
+      for (int h = 0; h < 2; ++h) {
+        const auto widen = [h](v16i v) {
+          const v8i32 q = h ? __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15)
+                            : __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
+          return __builtin_convertvector(q, v8l);
+        };
+        const v8l C = -(widen(A) * widen(iX[k]) + widen(B) * widen(iY[k])) - widen(bias);
+        std::memcpy(out.C[k] + 8 * h, &C, sizeof(C));
+      }
+    }
+    std::memcpy(out.x0, &x0, sizeof(x0));
+    std::memcpy(out.y0, &y0, sizeof(y0));
+    std::memcpy(out.x1, &x1, sizeof(x1));
+    std::memcpy(out.y1, &y1, sizeof(y1));
+    out.front = front;
+  }
   uint32_t covered = 0;
   if (candidates) {
-    // Counter-clockwise corners a, b, c; edge k runs from corner k + 1 to corner k + 2.
-    const v16i ccwm = reinterpret_cast<v16i>(_mm512_movm_epi32(static_cast<__mmask16>(ccw)));
-    const v16i bX = ccwm ? X[1] : X[2], bY = ccwm ? Y[1] : Y[2];
-    const v16i cX = ccwm ? X[2] : X[1], cY = ccwm ? Y[2] : Y[1];
-    const v16i iX[3] = {bX, cX, X[0]}, iY[3] = {bY, cY, Y[0]};
-    const v16i jX[3] = {cX, X[0], bX}, jY[3] = {cY, Y[0], bY};
     const v16i sx0 = x0 * kSubpixels + half, sy0 = y0 * kSubpixels + half;
     v16u e[3], stepx[3], stepy[3];
     for (int k = 0; k < 3; ++k) {
@@ -706,6 +760,32 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   return all & ~(empty | cull);
 }
 
+// setup_triangle of kept lane i of a triaged group (TriagedLanes), from the triage's edges,
+// box and facing instead of setup_piece's scalar copy of them: the same record, the rest
+// of setup (finish_piece) shared. The 1M-triangle torus keeps 345k triangles a frame at
+// 1080p, nearly all of them inside every plane.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void setup_triaged(
+    const float* pt, const TriangleGroup& g, int i, const TriagedLanes& lanes, const SetupParams& sp, Chunk& chunk,
+    bool covered) {
+  prefetch_record_slot(chunk);
+  const size_t stride = static_cast<size_t>(sp.stride);
+  const uint32_t r0 = g.r[0][i], r1 = g.r[1][i], r2 = g.r[2][i];
+  const Source src{{pt + r0 * stride, pt + r1 * stride, pt + r2 * stride}, {r0, r1, r2}, g.id[i]};
+  SetupTri& t = chunk.pending.tri[chunk.pending.n];
+  t.kind = PrimKind::triangle;
+  t.x0 = lanes.x0[i];
+  t.y0 = lanes.y0[i];
+  t.x1 = lanes.x1[i];
+  t.y1 = lanes.y1[i];
+  for (int k = 0; k < 3; ++k) {
+    t.A[k] = lanes.A[k][i];
+    t.B[k] = lanes.B[k][i];
+    t.C[k] = lanes.C[k][i];
+  }
+  t.front = (lanes.front >> i & 1u) != 0;
+  finish_piece(t, src, sp, chunk, covered);
+}
+
 }  // namespace
 
 void setup_triangles(const float* pt, const WinVertex* win, const TriangleGroup& g, const SetupParams& sp,
@@ -715,10 +795,12 @@ void setup_triangles(const float* pt, const WinVertex* win, const TriangleGroup&
     return;
   }
   uint32_t known = 0;
-  const uint32_t kept = triage_avx512(win, g, sp, chunk.counters, known);
+  TriagedLanes lanes;
+  const uint32_t kept = triage_avx512(win, g, sp, chunk.counters, known, lanes);
   for (uint32_t m = kept; m; m &= m - 1) {
     const int i = __builtin_ctz(m);
-    setup_triangle_avx512(pt, win, g.r[0][i], g.r[1][i], g.r[2][i], g.id[i], sp, chunk, known >> i & 1u);
+    if (lanes.inside >> i & 1u) setup_triaged(pt, g, i, lanes, sp, chunk, known >> i & 1u);
+    else setup_triangle_avx512(pt, win, g.r[0][i], g.r[1][i], g.r[2][i], g.id[i], sp, chunk, known >> i & 1u);
   }
 }
 
