@@ -1090,6 +1090,15 @@ XH_INLINE void finish_batch(const RasterJob& job, const P& prog, const SetupTri&
   }
 }
 
+// Each lane's offset from its block's corner in each edge function of t: A dx + B dy for
+// the lane's (dx, dy) in sub-pixels, where the caller knows these fit 32 bits.
+XH_INLINE void lane_steps(const SetupTri& t, simd_detail::v16i (&step)[3]) {
+  using simd_detail::v16i;
+  const v16i lane_x = __builtin_convertvector(kLaneX, v16i) * kSubpixels;
+  const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
+  for (int k = 0; k < 3; ++k) step[k] = lane_x * t.A[k] + lane_y * t.B[k];
+}
+
 // Coverage of a triangle whose pixels [x0, x1] x [y0, y1] lie in the 4x4 blocks from
 // (bx0, by0) (a box of at most 16 x 16 pixels), one mask per block of the box in raster
 // order, where every edge value over those 16x16 pixel centres fits 32 bits; false where
@@ -1105,9 +1114,6 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
   using simd_detail::v16i;
   const int64_t sx = pixel_centre(bx0), sy = pixel_centre(by0);
   int32_t e[3];
-  v16i step[3];
-  const v16i lane_x = __builtin_convertvector(kLaneX, v16i) * kSubpixels;
-  const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
   for (int k = 0; k < 3; ++k) {
     // Values move from e(bx0, by0) by at most (|A| + |B|) 15 kSubpixels over the 16x16
     // centres; below 2^30 each, |value| < 2^31 everywhere, and so every partial sum below.
@@ -1115,8 +1121,9 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
     const int64_t span = (std::abs(int64_t(t.A[k])) + std::abs(int64_t(t.B[k]))) * 15 * kSubpixels;
     if (span >= (int64_t(1) << 30) || ek >= (int64_t(1) << 30) || ek <= -(int64_t(1) << 30)) return false;
     e[k] = static_cast<int32_t>(ek);
-    step[k] = lane_x * t.A[k] + lane_y * t.B[k];
   }
+  v16i step[3];
+  lane_steps(t, step);
   uint32_t all = 0;
   int j = 0;
   for (int by = by0; by <= y1; by += 4) {
@@ -1144,6 +1151,17 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   [[maybe_unused]] QuadBatch batch;
 
   const int bx0 = x0 & ~3, by0 = y0 & ~3;
+  // A triangle whose whole box is one pixel covers it: setup keeps a triangle with a box
+  // of up to kSmallBox centres only if one of them is inside (setup.cpp finish_piece, or
+  // the triage's same test). Such triangles are a large part of the 1M torus's at 512x512
+  // (frame 11.98 -> 11.61 ms on 2 threads without the edge tests).
+  if (t.x0 == t.x1 && t.y0 == t.y1) {
+    const TriVaryings<K> tv = make_varyings<P>(job, t);
+    raster_block<P, Scalar, Wide>(job, prog, t, tv, bx0, by0, 1u << ((y0 - by0) * 4 + (x0 - bx0)), counters, pack,
+                                  batch);
+    finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
+    return;
+  }
   uint32_t small[16];
   bool any = false;
   if (x1 - bx0 < 16 && y1 - by0 < 16 && small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, small, any)) {
@@ -1181,12 +1199,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   // Each lane's offset from the block's corner in each edge function, once per triangle
   // (in narrow triangles, where they fit 32 bits) instead of two multiplies per block.
   simd_detail::v16i step[3] = {};
-  if (narrow) {
-    using simd_detail::v16i;
-    const v16i lane_x = __builtin_convertvector(kLaneX, v16i) * kSubpixels;
-    const v16i lane_y = __builtin_convertvector(kLaneY, v16i) * kSubpixels;
-    for (int k = 0; k < 3; ++k) step[k] = lane_x * t.A[k] + lane_y * t.B[k];
-  }
+  if (narrow) lane_steps(t, step);
   [[maybe_unused]] const PrefetchRows prefetch = is_post_pass<P> ? PrefetchRows(job, x0, x1) : PrefetchRows();
   for (int by = y0 & ~3; by <= y1; by += 4) {
     if constexpr (is_post_pass<P>) prefetch.request(by + 4, std::min(by + 7, y1));
