@@ -656,12 +656,13 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   // of coordinate differences (|d| < 2^25) is exact in double, and so is their difference.
   const v16i e1x = X[1] - X[0], e1y = Y[1] - Y[0], e2x = X[2] - X[0], e2y = Y[2] - Y[0];
   uint32_t ccw = 0, zero = 0;
+  // Lanes 8h ... 8h + 7 of v.
+  const auto half8 = [](v16i v, int h) -> v8i {
+    return h ? __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15)
+             : __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
+  };
   for (int h = 0; h < 2; ++h) {
-    const auto half = [h](v16i v) {
-      const v8i q = h ? __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15)
-                      : __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
-      return __builtin_convertvector(q, v8d);
-    };
+    const auto half = [&](v16i v) { return __builtin_convertvector(half8(v, h), v8d); };
     const v8d area2 = half(e1x) * half(e2y) - half(e2x) * half(e1y);
     ccw |= static_cast<uint32_t>(_mm512_cmp_pd_mask(reinterpret_cast<__m512d>(area2), _mm512_setzero_pd(), _CMP_GT_OQ)) << 8 * h;
     zero |= static_cast<uint32_t>(_mm512_cmp_pd_mask(reinterpret_cast<__m512d>(area2), _mm512_setzero_pd(), _CMP_EQ_OQ)) << 8 * h;
@@ -696,26 +697,25 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   const v16i cX = ccwm ? X[2] : X[1], cY = ccwm ? Y[2] : Y[1];
   const v16i iX[3] = {bX, cX, X[0]}, iY[3] = {bY, cY, Y[0]};
   const v16i jX[3] = {cX, X[0], bX}, jY[3] = {cY, Y[0], bY};
+  // Edge k's direction, and the top-left rule as in setup_piece: off a left or top edge E
+  // must be >= 1. Unsigned differences: lanes that are not kept may hold any value.
+  v16i dx[3], dy[3], bias[3];
+  for (int k = 0; k < 3; ++k) {
+    dx[k] = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jX[k]) - reinterpret_cast<v16u>(iX[k]));
+    dy[k] = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jY[k]) - reinterpret_cast<v16u>(iY[k]));
+    bias[k] = ((dy[k] < 0) | ((dy[k] == 0) & (dx[k] < 0))) + 1;  // 0 or 1
+  }
   // The kept lanes inside every plane: setup_piece's edges (A = -dy, B = dx, C with the
-  // top-left bias, as below: exact, in 64 bits) and box, for setup_triaged. Differences
-  // are unsigned: lanes that are not kept may hold any value.
+  // bias: exact, in 64 bits) and box, for setup_triaged.
   out.inside = inside & ~zero & ~culled & ~box_empty;
   if (out.inside) {
-    typedef int32_t v8i32 __attribute__((vector_size(32)));
     for (int k = 0; k < 3; ++k) {
-      const v16i dx = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jX[k]) - reinterpret_cast<v16u>(iX[k]));
-      const v16i dy = reinterpret_cast<v16i>(reinterpret_cast<v16u>(jY[k]) - reinterpret_cast<v16u>(iY[k]));
-      const v16i A = reinterpret_cast<v16i>(v16u{} - reinterpret_cast<v16u>(dy)), B = dx;
-      const v16i bias = ((dy < 0) | ((dy == 0) & (dx < 0))) + 1;  // 0 on a top or left edge
+      const v16i A = reinterpret_cast<v16i>(v16u{} - reinterpret_cast<v16u>(dy[k])), B = dx[k];
       std::memcpy(out.A[k], &A, sizeof(A));
       std::memcpy(out.B[k], &B, sizeof(B));
       for (int h = 0; h < 2; ++h) {
-        const auto widen = [h](v16i v) {
-          const v8i32 q = h ? __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15)
-                            : __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7);
-          return __builtin_convertvector(q, v8l);
-        };
-        const v8l C = -(widen(A) * widen(iX[k]) + widen(B) * widen(iY[k])) - widen(bias);
+        const auto widen = [&](v16i v) { return __builtin_convertvector(half8(v, h), v8l); };
+        const v8l C = -(widen(A) * widen(iX[k]) + widen(B) * widen(iY[k])) - widen(bias[k]);
         std::memcpy(out.C[k] + 8 * h, &C, sizeof(C));
       }
     }
@@ -730,15 +730,12 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
     const v16i sx0 = x0 * kSubpixels + half, sy0 = y0 * kSubpixels + half;
     v16u e[3], stepx[3], stepy[3];
     for (int k = 0; k < 3; ++k) {
-      const v16i dx = jX[k] - iX[k], dy = jY[k] - iY[k];
-      // The top-left rule, as in setup_piece: off a left or top edge E must be >= 1.
-      const v16i bias = ((dy < 0) | ((dy == 0) & (dx < 0))) + 1;  // 0 or 1
       // E_k(s) = A (sx - iX) + B (sy - iY) - bias with A = -dy, B = dx: setup_piece's
       // A sx + B sy + C, rearranged (exact integers). Unsigned: lanes that are not
       // candidates may hold any value.
-      const v16u ux = reinterpret_cast<v16u>(dx), uy = reinterpret_cast<v16u>(dy);
+      const v16u ux = reinterpret_cast<v16u>(dx[k]), uy = reinterpret_cast<v16u>(dy[k]);
       e[k] = ux * reinterpret_cast<v16u>(sy0 - iY[k]) - uy * reinterpret_cast<v16u>(sx0 - iX[k]) -
-             reinterpret_cast<v16u>(bias);
+             reinterpret_cast<v16u>(bias[k]);
       stepx[k] = (v16u{} - uy) * kSubpixels;
       stepy[k] = ux * kSubpixels;
     }
