@@ -655,6 +655,13 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
   return tv;
 }
 
+// Requests the cache lines of the bytes at addresses [first, last], for writing if Write.
+template <bool Write> XH_INLINE void request_lines(uintptr_t first, uintptr_t last) {
+  for (uintptr_t p = first & ~uintptr_t(63); p <= last; p += 64) {
+    __builtin_prefetch(reinterpret_cast<const void*>(p), Write ? 1 : 0);
+  }
+}
+
 // A post pass reads its sources around the pixel it writes, and a 64x64 tile touches
 // only four or five cache lines of each 7680-byte row of a 1080p image: too few for the
 // hardware prefetchers to follow, so every row came from L3 or memory at full latency
@@ -664,13 +671,6 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
 // change from row to row (the textures, their column ranges, bytes per texel) is worked
 // out once per tile: per block row, the 16 texture slots, a call for the texel size and
 // six divisions cost 6% of a pass that writes a constant, 2.5% of Sobel's.
-// Requests the cache lines of the bytes at addresses [first, last], for writing if Write.
-template <bool Write> XH_INLINE void request_lines(uintptr_t first, uintptr_t last) {
-  for (uintptr_t p = first & ~uintptr_t(63); p <= last; p += 64) {
-    __builtin_prefetch(reinterpret_cast<const void*>(p), Write ? 1 : 0);
-  }
-}
-
 struct PrefetchRows {
   PrefetchRows() = default;
   struct Rows {  // set by add
@@ -1112,6 +1112,15 @@ template <bool Wide>
 XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1,
                               uint32_t cov[16], bool& any) {
   using simd_detail::v16i;
+  // A triangle whose whole box is one pixel covers it: setup keeps a triangle with a box
+  // of up to kSmallBox centres only if one of them is inside (setup.cpp finish_piece, or
+  // the triage's same test). Such triangles are a large part of the 1M torus's at 512x512
+  // (frame 11.98 -> 11.61 ms on 2 threads without the edge tests).
+  if (t.x0 == t.x1 && t.y0 == t.y1) {
+    cov[0] = 1u << ((y0 - by0) * 4 + (x0 - bx0));
+    any = true;
+    return true;
+  }
   const int64_t sx = pixel_centre(bx0), sy = pixel_centre(by0);
   int32_t e[3];
   for (int k = 0; k < 3; ++k) {
@@ -1151,17 +1160,6 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   [[maybe_unused]] QuadBatch batch;
 
   const int bx0 = x0 & ~3, by0 = y0 & ~3;
-  // A triangle whose whole box is one pixel covers it: setup keeps a triangle with a box
-  // of up to kSmallBox centres only if one of them is inside (setup.cpp finish_piece, or
-  // the triage's same test). Such triangles are a large part of the 1M torus's at 512x512
-  // (frame 11.98 -> 11.61 ms on 2 threads without the edge tests).
-  if (t.x0 == t.x1 && t.y0 == t.y1) {
-    const TriVaryings<K> tv = make_varyings<P>(job, t);
-    raster_block<P, Scalar, Wide>(job, prog, t, tv, bx0, by0, 1u << ((y0 - by0) * 4 + (x0 - bx0)), counters, pack,
-                                  batch);
-    finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
-    return;
-  }
   uint32_t small[16];
   bool any = false;
   if (x1 - bx0 < 16 && y1 - by0 < 16 && small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, small, any)) {
