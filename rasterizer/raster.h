@@ -314,7 +314,12 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       // encoded (GL 4.5 §17.3.8-9), lane by lane with the scalar conversions.
       const bool srgb = tex.format() == Format::srgb8_alpha8;
       uint32_t* p = tex.texels<uint32_t>();
-      const vint dst = place.load(p, pitch);
+      const uint32_t wm = (cm.r ? 0xFFu : 0u) | (cm.g ? 0xFF00u : 0u) | (cm.b ? 0xFF0000u : 0u) |
+                          (cm.a ? 0xFF000000u : 0u);
+      // The destination is read only where blending or the write mask keeps some of it: a
+      // pack's read is a gather (PackPlace), and store reads what it must keep itself.
+      vint dst;
+      if (bs.enable || wm != 0xFFFFFFFFu) dst = place.load(p, pitch);
       tvec4<vfloat> src = out.color[j];
       if (bs.enable) {
         // Fixed-point targets: source, destination and factors are clamped to [0, 1].
@@ -338,8 +343,6 @@ XH_INLINE void merge_color(const RasterJob& job, int j, Texture& tex,
       }
       vint packed = to_unorm8<Wide>(src.x) | to_unorm8<Wide>(src.y) << 8 | to_unorm8<Wide>(src.z) << 16 |
                     to_unorm8<Wide>(src.w) << 24;
-      const uint32_t wm = (cm.r ? 0xFFu : 0u) | (cm.g ? 0xFF00u : 0u) | (cm.b ? 0xFF0000u : 0u) |
-                          (cm.a ? 0xFF000000u : 0u);
       if (wm != 0xFFFFFFFFu) {
         packed = (packed & vint(static_cast<int32_t>(wm))) | (dst & vint(static_cast<int32_t>(~wm)));
       }
@@ -408,10 +411,12 @@ XH_INLINE uint32_t early_depth_test(const RasterJob& job, const Place& place, vf
 }
 
 // One triangle's varyings, ready to interpolate: value at v[0] and the differences to
-// v[1] and v[2]; flat components hold the provoking (last) vertex's value in f0.
+// v[1] and v[2]; flat components hold the provoking (last) vertex's value in f0. w1 and w2
+// weigh the window-space (noperspective) weights: a_k w_k (setup.h).
 template <int K>
 struct TriVaryings {
   float f0[K > 0 ? K : 1], d1[K > 0 ? K : 1], d2[K > 0 ? K : 1];
+  float w1, w2;
 };
 
 // What shade_block reads of the triangle it shades, as lanes. OneTri: one triangle, every
@@ -427,8 +432,8 @@ struct OneTri {
   XH_INLINE vfloat a1(int i) const { return vfloat(t.a1[i]); }
   XH_INLINE vfloat a2(int i) const { return vfloat(t.a2[i]); }
   XH_INLINE vfloat q(int i) const { return vfloat(t.q[i]); }
-  XH_INLINE vfloat w1() const { return vfloat(t.w1); }
-  XH_INLINE vfloat w2() const { return vfloat(t.w2); }
+  XH_INLINE vfloat w1() const { return vfloat(tv.w1); }
+  XH_INLINE vfloat w2() const { return vfloat(tv.w2); }
   XH_INLINE vfloat f0(int k) const { return vfloat(tv.f0[k]); }
   XH_INLINE vfloat d1(int k) const { return vfloat(tv.d1[k]); }
   XH_INLINE vfloat d2(int k) const { return vfloat(tv.d2[k]); }
@@ -641,6 +646,19 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
     const float* b = job.pt + t.v[1] * stride + 4;
     const float* c = job.pt + t.v[2] * stride + 4;
     const float* pv = c;  // the last vertex provokes (GL 4.5 §13.4)
+    constexpr bool noperspective = [] {
+      for (int k = 0; k < K; ++k) {
+        if (program_interpolation<P>(k) == Interp::noperspective) return true;
+      }
+      return false;
+    }();
+    if constexpr (noperspective) {
+      // The clip w of the original triangle's vertices 1 and 2 (gl_Position.w, just before
+      // the varyings). A line's weight of its end B is a1 w_B (exact for an unclipped line),
+      // and it has no vertex 2; a point's planes a1 and a2 are zero.
+      if (t.kind != PrimKind::point) tv.w1 = b[-1];
+      if (t.kind == PrimKind::triangle) tv.w2 = c[-1];
+    }
     for (int k = 0; k < K; ++k) {
       if (program_interpolation<P>(k) == Interp::flat) {
         tv.f0[k] = pv[k];
@@ -947,8 +965,8 @@ struct PixelPack {
       put(kA2 + i, t.a2[i]);
       put(kQ + i, t.q[i]);
     }
-    put(kW1, t.w1);
-    put(kW2, t.w2);
+    put(kW1, tv.w1);
+    put(kW2, tv.w2);
     tab[kFront][s] = __builtin_bit_cast(float, t.front ? int32_t(-1) : int32_t(0));
     tab[kPrim][s] = __builtin_bit_cast(float, static_cast<int32_t>(t.prim_id));
     for (int k = 0; k < K; ++k) {
@@ -1152,8 +1170,8 @@ template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0, int rx1, int ry1,
                                RasterCounters& counters, PackFor<P, Scalar, Wide>& pack) {
   constexpr int K = float_count<fragment_in<P>::template type>();
-  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
-  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  const int x0 = std::max<int>(t.x0, rx0), x1 = std::min<int>(t.x1, rx1);
+  const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
   // only in part, four at a time (kBatchQuads).
@@ -1240,8 +1258,8 @@ template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
                             int rx1, int ry1, RasterCounters& counters) {
   constexpr int K = float_count<fragment_in<P>::template type>();
-  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
-  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  const int x0 = std::max<int>(t.x0, rx0), x1 = std::min<int>(t.x1, rx1);
+  const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
   const TriVaryings<K> tv = make_varyings<P>(job, t);
   for (int by = y0 & ~3; by <= y1; by += 4) {
@@ -1258,8 +1276,8 @@ template <class P, bool Scalar, bool Wide>
 XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& t, int rx0, int ry0,
                            int rx1, int ry1, RasterCounters& counters) {
   constexpr int K = float_count<fragment_in<P>::template type>();
-  const int x0 = std::max(t.x0, rx0), x1 = std::min(t.x1, rx1);
-  const int y0 = std::max(t.y0, ry0), y1 = std::min(t.y1, ry1);
+  const int x0 = std::max<int>(t.x0, rx0), x1 = std::min<int>(t.x1, rx1);
+  const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
   const TriVaryings<K> tv = make_varyings<P>(job, t);
   // Major axis u (x for x-major), minor axis v.
@@ -1362,13 +1380,13 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
     const size_t count = bin.size();
     for (size_t i = 0; i < count; ++i) {
       // The records and vertices were written by setup and the vertex stage on any worker,
-      // often the other core: requested ahead, the record four triangles on (its three
+      // often the other core: requested ahead, the record four triangles on (its two
       // lines) and the varyings of the one two on, instead of at first use.
       if (i + 4 < count) {
         const char* p = reinterpret_cast<const char*>(&chunk.tris[bin[i + 4]]);
+        static_assert(sizeof(SetupTri) == 128 && alignof(SetupTri) == 128);
         __builtin_prefetch(p);
         __builtin_prefetch(p + 64);
-        __builtin_prefetch(p + sizeof(SetupTri) - 1);
       }
       if (i + 2 < count) {
         const SetupTri& u = chunk.tris[bin[i + 2]];

@@ -194,8 +194,8 @@ void append_triangle(const SetupTri& t, const SetupParams& sp, Chunk& chunk) {
     if (one_tile) return true;
     // Skip tiles the triangle's bounding box touches but the triangle does not: an edge
     // whose best sample of the tile is still outside rejects the tile.
-    const int x0 = std::max(tx * kTileSize, t.x0), x1 = std::min(tx * kTileSize + kTileSize - 1, t.x1);
-    const int y0 = std::max(ty * kTileSize, t.y0), y1 = std::min(ty * kTileSize + kTileSize - 1, t.y1);
+    const int x0 = std::max<int>(tx * kTileSize, t.x0), x1 = std::min<int>(tx * kTileSize + kTileSize - 1, t.x1);
+    const int y0 = std::max<int>(ty * kTileSize, t.y0), y1 = std::min<int>(ty * kTileSize + kTileSize - 1, t.y1);
     for (int k = 0; k < 3; ++k) {
       if (edge_max(t, k, x0, y0, x1, y1) < 0) return false;
     }
@@ -283,8 +283,6 @@ XH_INLINE void finish_piece(SetupTri& t, const Source& src, const SetupParams& s
     batch.z[i][l] = src.pos[i][2];
     batch.w[i][l] = src.pos[i][3];
   }
-  t.w1 = src.pos[1][3];
-  t.w2 = src.pos[2][3];
   for (int k = 0; k < 3; ++k) t.v[k] = src.v[k];
   t.prim_id = src.prim_id;
   if (++batch.n == PlaneBatch::kLanes) flush_planes(sp, chunk);
@@ -324,14 +322,15 @@ XH_INLINE void setup_piece(WinVertex pa, WinVertex pb, WinVertex pc, const Sourc
   const int32_t minY = std::min({a.Y, b.Y, c.Y}), maxY = std::max({a.Y, b.Y, c.Y});
   // Pixel centres X * 256 + 128 inside the box.
   constexpr int half = kSubpixels / 2;
-  t.x0 = static_cast<int32_t>(std::max<int64_t>(floor_div(minX - half + kSubpixels - 1, kSubpixels), sp.area_x0));
-  t.x1 = static_cast<int32_t>(std::min<int64_t>(floor_div(maxX - half, kSubpixels), sp.area_x1));
-  t.y0 = static_cast<int32_t>(std::max<int64_t>(floor_div(minY - half + kSubpixels - 1, kSubpixels), sp.area_y0));
-  t.y1 = static_cast<int32_t>(std::min<int64_t>(floor_div(maxY - half, kSubpixels), sp.area_y1));
-  if (t.x0 > t.x1 || t.y0 > t.y1) {  // between pixel centres, or outside the area
+  const int64_t x0 = std::max<int64_t>(floor_div(minX - half + kSubpixels - 1, kSubpixels), sp.area_x0);
+  const int64_t x1 = std::min<int64_t>(floor_div(maxX - half, kSubpixels), sp.area_x1);
+  const int64_t y0 = std::max<int64_t>(floor_div(minY - half + kSubpixels - 1, kSubpixels), sp.area_y0);
+  const int64_t y1 = std::min<int64_t>(floor_div(maxY - half, kSubpixels), sp.area_y1);
+  if (x0 > x1 || y0 > y1) {  // between pixel centres, or outside the area
     ++chunk.counters.empty;
     return;
   }
+  t.set_box(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1), static_cast<int>(y1));
 
   for (int k = 0; k < 3; ++k) {
     const WinVertex& i = *v[(k + 1) % 3];
@@ -508,9 +507,8 @@ namespace {
 XH_INLINE void prefetch_record_slot(const Chunk& chunk) {
   if (const size_t ahead = chunk.tris.size() + chunk.pending.n + 8; ahead < chunk.tris.capacity()) {
     const char* p = reinterpret_cast<const char*>(chunk.tris.data() + ahead);
-    prefetch_for_write(p);
+    prefetch_for_write(p);  // the record's two lines
     prefetch_for_write(p + 64);
-    prefetch_for_write(p + sizeof(SetupTri) - 1);
   }
 }
 
@@ -770,10 +768,7 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void se
   const Source src{{pt + r0 * stride, pt + r1 * stride, pt + r2 * stride}, {r0, r1, r2}, g.id[i]};
   SetupTri& t = chunk.pending.tri[chunk.pending.n];
   t.kind = PrimKind::triangle;
-  t.x0 = lanes.x0[i];
-  t.y0 = lanes.y0[i];
-  t.x1 = lanes.x1[i];
-  t.y1 = lanes.y1[i];
+  t.set_box(lanes.x0[i], lanes.y0[i], lanes.x1[i], lanes.y1[i]);
   for (int k = 0; k < 3; ++k) {
     t.A[k] = lanes.A[k][i];
     t.B[k] = lanes.B[k][i];
@@ -926,14 +921,15 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
   // Box: the endpoints' pixels, widened across the line by half the width, plus one.
   const int64_t pad = (int64_t(t.lwidth) / 2 + 1) * kSubpixels;
   const int64_t padx = t.xmajor ? kSubpixels : pad, pady = t.xmajor ? pad : kSubpixels;
-  t.x0 = std::max<int32_t>(first_centre(std::min(W0.X, W1.X) - padx), sp.area_x0);
-  t.x1 = std::min<int32_t>(last_centre(std::max(W0.X, W1.X) + padx), sp.area_x1);
-  t.y0 = std::max<int32_t>(first_centre(std::min(W0.Y, W1.Y) - pady), sp.area_y0);
-  t.y1 = std::min<int32_t>(last_centre(std::max(W0.Y, W1.Y) + pady), sp.area_y1);
-  if (t.x0 > t.x1 || t.y0 > t.y1) {
+  const int32_t x0 = std::max<int32_t>(first_centre(std::min(W0.X, W1.X) - padx), sp.area_x0);
+  const int32_t x1 = std::min<int32_t>(last_centre(std::max(W0.X, W1.X) + padx), sp.area_x1);
+  const int32_t y0 = std::max<int32_t>(first_centre(std::min(W0.Y, W1.Y) - pady), sp.area_y0);
+  const int32_t y1 = std::min<int32_t>(last_centre(std::max(W0.Y, W1.Y) + pady), sp.area_y1);
+  if (x0 > x1 || y0 > y1) {
     ++chunk.counters.empty;
     return;
   }
+  t.set_box(x0, y0, x1, y1);
 
   // Planes of t' along the visible segment (eq. 14.2), then of 1/w, of s / w (so that
   // s = a1 / q is B's perspective-correct weight, eq. 14.3) and of window depth.
@@ -951,9 +947,6 @@ void setup_line(const float* pt, const WinVertex* win, uint32_t r0, uint32_t r1,
     t.a2[k] = 0.0f;
     t.z[k] = static_cast<float>(base * z0 + tp[k] * (z1 - z0));
   }
-  // Window-space weight of B is a1 w_B: exact for an unclipped line.
-  t.w1 = static_cast<float>(B.w);
-  t.w2 = 0.0f;
   t.v[0] = r0;
   t.v[1] = t.v[2] = r1;  // the last vertex provokes
   t.prim_id = prim_id;
@@ -989,21 +982,21 @@ void setup_point(const float* pt, const WinVertex* win, uint32_t r, uint32_t pri
   auto ceil_div = [](int64_t a, int64_t b) { return -floor_div(-a, b); };
   SetupTri t;
   t.kind = PrimKind::point;
-  t.x0 = static_cast<int32_t>(std::max<int64_t>(ceil_div(2 * int64_t(W.X) - s - kSubpixels, 2 * kSubpixels), sp.area_x0));
-  t.x1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.X) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_x1));
-  t.y0 = static_cast<int32_t>(std::max<int64_t>(ceil_div(2 * int64_t(W.Y) - s - kSubpixels, 2 * kSubpixels), sp.area_y0));
-  t.y1 = static_cast<int32_t>(std::min<int64_t>(ceil_div(2 * int64_t(W.Y) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_y1));
-  if (t.x0 > t.x1 || t.y0 > t.y1) {
+  const int64_t x0 = std::max<int64_t>(ceil_div(2 * int64_t(W.X) - s - kSubpixels, 2 * kSubpixels), sp.area_x0);
+  const int64_t x1 = std::min<int64_t>(ceil_div(2 * int64_t(W.X) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_x1);
+  const int64_t y0 = std::max<int64_t>(ceil_div(2 * int64_t(W.Y) - s - kSubpixels, 2 * kSubpixels), sp.area_y0);
+  const int64_t y1 = std::min<int64_t>(ceil_div(2 * int64_t(W.Y) + s - kSubpixels, 2 * kSubpixels) - 1, sp.area_y1);
+  if (x0 > x1 || y0 > y1) {
     ++chunk.counters.empty;
     return;
   }
+  t.set_box(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1), static_cast<int>(y1));
   for (int k = 0; k < 3; ++k) {
     const double base = k == 0 ? 1.0 : 0.0;
     t.q[k] = static_cast<float>(base / P.w);
     t.a1[k] = t.a2[k] = 0.0f;
     t.z[k] = static_cast<float>(base * window_z(P.z / P.w, sp));
   }
-  t.w1 = t.w2 = 0.0f;
   t.v[0] = t.v[1] = t.v[2] = r;
   t.prim_id = prim_id;
   t.front = true;

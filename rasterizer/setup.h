@@ -30,6 +30,7 @@
 
 #include "rasterizer/program.h"
 #include "rasterizer/state.h"
+#include "rasterizer/texture.h"
 
 namespace xh {
 
@@ -55,10 +56,14 @@ enum class PrimKind : uint8_t { triangle, line, point };
 
 // One triangle (or one piece of a clipped one), line or point ready to rasterize. Edge k
 // of a triangle is opposite corner k of the piece, in counter-clockwise window order.
-// 144 bytes: a dense mesh writes one per covering triangle each frame and the tiles read
-// it back (about 48 MB for the 1M-triangle torus at 1080p), so fields one kind never
-// reads share space with another's.
-struct SetupTri {
+// Two cache lines (128 bytes, aligned): a dense mesh writes one per covering triangle each
+// frame and the tiles read it back (about 44 MB for the 1M-triangle torus at 1080p), so
+// fields one kind never reads share space with another's, the box is 16-bit (it lies in
+// the render area, at most kMaxTextureSize = 2^14 pixels across), and what the vertices
+// hold is read from them (the clip w of noperspective weights: make_varyings). What their
+// bytes cost: padded from 144 to 192 bytes, they made that frame 2.3 ms slower (of 23.3,
+// 2 threads); 144 -> 128 gained 1-1.5% there.
+struct alignas(128) SetupTri {
   union {
     struct {  // triangles; points and lines have none
       int32_t A[3], B[3];  // E_k(x, y) = A_k x + B_k y + C_k, in sub-pixel units
@@ -70,14 +75,13 @@ struct SetupTri {
       bool xmajor;
     };
   };
-  int32_t x0, y0, x1, y1;  // pixel-centre bounding box, inclusive, inside the render area
+  int16_t x0, y0, x1, y1;  // pixel-centre bounding box, inclusive, inside the render area (set_box)
   // Planes p(x, y) = p.o + p.x dx + p.y dy with (dx, dy) measured from the centre of pixel
   // (x0, y0), ox() and oy(): small, so float evaluation keeps its precision where the
   // pixels are.
   float a1[3], a2[3];  // b_1 / w and b_2 / w of the original triangle's vertices 1 and 2
   float q[3];          // 1/w = a0 + a1 + a2
   float z[3];          // window depth, polygon offset included
-  float w1, w2;        // clip w of vertices 1 and 2: noperspective weights are a_k w_k
   uint32_t v[3];       // post-transform indices of the original triangle's vertices
   uint32_t prim_id;    // gl_PrimitiveID
   bool front;          // gl_FrontFacing
@@ -86,8 +90,16 @@ struct SetupTri {
   // so setup's double plane arithmetic and the tiles' float one start from the same point.
   float ox() const { return static_cast<float>(x0) + 0.5f; }
   float oy() const { return static_cast<float>(y0) + 0.5f; }
+  // Sets the box from a non-empty one inside the render area (so every bound fits 16 bits).
+  void set_box(int bx0, int by0, int bx1, int by1) {
+    x0 = static_cast<int16_t>(bx0);
+    y0 = static_cast<int16_t>(by0);
+    x1 = static_cast<int16_t>(bx1);
+    y1 = static_cast<int16_t>(by1);
+  }
 };
-static_assert(sizeof(SetupTri) == 144);
+static_assert(sizeof(SetupTri) == 128);
+static_assert(kMaxTextureSize <= 32767);  // the box's 16 bits
 
 // The sub-pixel coordinate of the centre of pixel column or row p.
 inline int64_t pixel_centre(int64_t p) { return p * kSubpixels + kSubpixels / 2; }

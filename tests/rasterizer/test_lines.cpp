@@ -239,6 +239,52 @@ TEST(Lines, ValuesAlongTheLineArePerspectiveCorrect) {
   EXPECT_NEAR(n, bx - ax, 1.0);
 }
 
+// A noperspective varying along a line is linear in window space: f = t f_b (eq. 14.2
+// without the w of eq. 14.3), whatever the endpoints' w. The tile takes the weight's w_b
+// from the vertex (make_varyings); w_a's would give t w_a / w_b, 4x too small here. And a
+// point's noperspective value is its vertex's.
+TEST(Lines, NoperspectiveValuesAlongTheLineAreLinearInWindowSpace) {
+  struct Linear : ColorProgram {
+    static constexpr Interp interpolation(int) { return Interp::noperspective; }
+  };
+  Renderer r(2);
+  Texture color(Format::rgba32f, W, H);
+  color.clear(glm::vec4(-1.0f));
+  Framebuffer fb;
+  fb.color[0] = &color;
+  DrawState s;
+  s.viewport = {0, 0, W, H};
+  const double ax = 5.25, ay = 9.5, bx = 58.75, by = 40.125, wa = 1.0, wb = 4.0;
+  std::vector<ColorVertex> v = {cv(float(double(nx(ax)) * wa), float(double(ny(ay)) * wa), 0.0f, float(wa), 0, 0, 0),
+                                cv(float(double(nx(bx)) * wb), float(double(ny(by)) * wb), 0.0f, float(wb), 1, 0, 0)};
+  r.draw_arrays(s, fb, Linear{}, std::span<const ColorVertex>(v), Topology::lines, 0, 2);
+  int n = 0;
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      const float c = color.read(i, j).r;
+      if (c < 0.0f) continue;
+      ++n;
+      const double ex = bx - ax, ey = by - ay;
+      const double t = ((i + 0.5 - ax) * ex + (j + 0.5 - ay) * ey) / (ex * ex + ey * ey);
+      EXPECT_NEAR(c, t, 2e-5) << i << "," << j;
+    }
+  EXPECT_NEAR(n, bx - ax, 1.0);
+
+  color.clear(glm::vec4(-1.0f));
+  s.point_size = 3.0f;
+  const std::vector<ColorVertex> p = {cv(nx(20.0) * 2.0f, ny(30.0) * 2.0f, 0.0f, 2.0f, 0.625f, 0, 0)};
+  r.draw_arrays(s, fb, Linear{}, std::span<const ColorVertex>(p), Topology::points, 0, 1);
+  n = 0;
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      const float c = color.read(i, j).r;
+      if (c < 0.0f) continue;
+      ++n;
+      EXPECT_EQ(c, 0.625f) << i << "," << j;
+    }
+  EXPECT_EQ(n, 9);
+}
+
 TEST(Lines, ClippedAtTheNearPlaneKeepsTheOriginalParametrization) {
   // One endpoint behind the eye (w < 0). GL clips in clip space and interpolates the new
   // endpoint's attributes linearly there, so each visible fragment has the value of the

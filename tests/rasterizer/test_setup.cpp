@@ -68,8 +68,6 @@ void expect_same_record(const SetupTri& a, const SetupTri& b, const std::string&
   EXPECT_EQ(a.y0, b.y0) << what;
   EXPECT_EQ(a.x1, b.x1) << what;
   EXPECT_EQ(a.y1, b.y1) << what;
-  EXPECT_EQ(bits(a.w1), bits(b.w1)) << what;
-  EXPECT_EQ(bits(a.w2), bits(b.w2)) << what;
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(a.A[k], b.A[k]) << what;
     EXPECT_EQ(a.B[k], b.B[k]) << what;
