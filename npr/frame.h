@@ -188,6 +188,7 @@ struct FramePlan {
   int hatching_coords = 0;          // hatching.coords, or 1 (screen space) for a mesh without uvs
   float line_width = 1.0f;          // the outlines' glLineWidth at this size
   glm::vec2 offset{0.0f, 0.0f};     // the filled pass's glPolygonOffset, with outlines
+  // Where the chain needs a G-buffer (needs_gbuffer), else left as they are:
   float depth_scale = 1.0f;         // the G-buffer's distance unit: 1 / the scene's radius
   glm::vec4 gbuffer_clear{0.0f};    // the G-buffer's background: far away
 };
