@@ -45,6 +45,31 @@ int reference_pixel(double ax, double ay, double bx, double by, int i, int j) {
 float nx(double x) { return ndc_x(x, W); }
 float ny(double y) { return ndc_y(y, H); }
 
+// A W x H RGBA32F target cleared to -1, for ColorProgram's values: red >= 0 where a
+// fragment was written.
+struct ValueTarget {
+  Texture color{Format::rgba32f, W, H};
+  Framebuffer fb;
+  DrawState state;
+  ValueTarget() {
+    color.clear(glm::vec4(-1.0f));
+    fb.color[0] = &color;
+    state.viewport = {0, 0, W, H};
+  }
+  // Calls f(i, j, red) for each written pixel; returns how many there are.
+  template <class F> int each_written(F f) const {
+    int n = 0;
+    for (int j = 0; j < H; ++j)
+      for (int i = 0; i < W; ++i) {
+        const float c = color.read(i, j).r;
+        if (c < 0.0f) continue;
+        ++n;
+        f(i, j, c);
+      }
+    return n;
+  }
+};
+
 TEST(Lines, DiamondExitMatchesTheReferenceSet) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> coord(2 * 256, (W - 2) * 256);
@@ -207,35 +232,26 @@ TEST(Points, SquaresOfPointSizeAroundTheVertex) {
 // Interpolated colour and depth along a line against eq. 14.2 and perspective correction.
 TEST(Lines, ValuesAlongTheLineArePerspectiveCorrect) {
   Renderer r(2);
-  Texture color(Format::rgba32f, W, H), depth(Format::depth32f, W, H);
-  color.clear(glm::vec4(-1.0f));
+  ValueTarget tg;
+  Texture depth(Format::depth32f, W, H);
   depth.clear_depth(1.0f);
-  Framebuffer fb;
-  fb.color[0] = &color;
-  fb.depth = &depth;
-  DrawState s;
-  s.viewport = {0, 0, W, H};
-  s.depth_test = true;
-  s.depth_func = CompareFunc::always;
+  tg.fb.depth = &depth;
+  tg.state.depth_test = true;
+  tg.state.depth_func = CompareFunc::always;
   const double ax = 5.25, ay = 9.5, bx = 58.75, by = 40.125;
   const double wa = 1.0, wb = 4.0, za = -0.5, zb = 0.75;  // NDC z
   std::vector<ColorVertex> v = {
       cv(float(double(nx(ax)) * wa), float(double(ny(ay)) * wa), float(za * wa), float(wa), 0, 0, 0),
       cv(float(double(nx(bx)) * wb), float(double(ny(by)) * wb), float(zb * wb), float(wb), 1, 0, 0)};
-  r.draw_arrays(s, fb, ColorProgram{}, std::span<const ColorVertex>(v), Topology::lines, 0, 2);
-  int n = 0;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      const float c = color.read(i, j).r;
-      if (c < 0.0f) continue;
-      ++n;
-      const double ex = bx - ax, ey = by - ay;
-      const double t = ((i + 0.5 - ax) * ex + (j + 0.5 - ay) * ey) / (ex * ex + ey * ey);
-      const double f = (t / wb) / ((1 - t) / wa + t / wb);  // eq. 14.3 with f_a = 0, f_b = 1
-      EXPECT_NEAR(c, f, 2e-5) << i << "," << j;
-      const double z = ((1 - t) * za + t * zb) * 0.5 + 0.5;  // window depth is linear in t
-      EXPECT_NEAR(depth.read_depth(i, j), z, 2e-6) << i << "," << j;
-    }
+  draw(r, tg.state, tg.fb, ColorProgram{}, v, Topology::lines);
+  const int n = tg.each_written([&](int i, int j, float c) {
+    const double ex = bx - ax, ey = by - ay;
+    const double t = ((i + 0.5 - ax) * ex + (j + 0.5 - ay) * ey) / (ex * ex + ey * ey);
+    const double f = (t / wb) / ((1 - t) / wa + t / wb);  // eq. 14.3 with f_a = 0, f_b = 1
+    EXPECT_NEAR(c, f, 2e-5) << i << "," << j;
+    const double z = ((1 - t) * za + t * zb) * 0.5 + 0.5;  // window depth is linear in t
+    EXPECT_NEAR(depth.read_depth(i, j), z, 2e-6) << i << "," << j;
+  });
   EXPECT_NEAR(n, bx - ax, 1.0);
 }
 
@@ -248,41 +264,23 @@ TEST(Lines, NoperspectiveValuesAlongTheLineAreLinearInWindowSpace) {
     static constexpr Interp interpolation(int) { return Interp::noperspective; }
   };
   Renderer r(2);
-  Texture color(Format::rgba32f, W, H);
-  color.clear(glm::vec4(-1.0f));
-  Framebuffer fb;
-  fb.color[0] = &color;
-  DrawState s;
-  s.viewport = {0, 0, W, H};
+  ValueTarget line;
   const double ax = 5.25, ay = 9.5, bx = 58.75, by = 40.125, wa = 1.0, wb = 4.0;
   std::vector<ColorVertex> v = {cv(float(double(nx(ax)) * wa), float(double(ny(ay)) * wa), 0.0f, float(wa), 0, 0, 0),
                                 cv(float(double(nx(bx)) * wb), float(double(ny(by)) * wb), 0.0f, float(wb), 1, 0, 0)};
-  r.draw_arrays(s, fb, Linear{}, std::span<const ColorVertex>(v), Topology::lines, 0, 2);
-  int n = 0;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      const float c = color.read(i, j).r;
-      if (c < 0.0f) continue;
-      ++n;
-      const double ex = bx - ax, ey = by - ay;
-      const double t = ((i + 0.5 - ax) * ex + (j + 0.5 - ay) * ey) / (ex * ex + ey * ey);
-      EXPECT_NEAR(c, t, 2e-5) << i << "," << j;
-    }
+  draw(r, line.state, line.fb, Linear{}, v, Topology::lines);
+  const int n = line.each_written([&](int i, int j, float c) {
+    const double ex = bx - ax, ey = by - ay;
+    const double t = ((i + 0.5 - ax) * ex + (j + 0.5 - ay) * ey) / (ex * ex + ey * ey);
+    EXPECT_NEAR(c, t, 2e-5) << i << "," << j;
+  });
   EXPECT_NEAR(n, bx - ax, 1.0);
 
-  color.clear(glm::vec4(-1.0f));
-  s.point_size = 3.0f;
-  const std::vector<ColorVertex> p = {cv(nx(20.0) * 2.0f, ny(30.0) * 2.0f, 0.0f, 2.0f, 0.625f, 0, 0)};
-  r.draw_arrays(s, fb, Linear{}, std::span<const ColorVertex>(p), Topology::points, 0, 1);
-  n = 0;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      const float c = color.read(i, j).r;
-      if (c < 0.0f) continue;
-      ++n;
-      EXPECT_EQ(c, 0.625f) << i << "," << j;
-    }
-  EXPECT_EQ(n, 9);
+  ValueTarget point;
+  point.state.point_size = 3.0f;
+  draw(r, point.state, point.fb, Linear{}, {cv(nx(20.0) * 2.0f, ny(30.0) * 2.0f, 0.0f, 2.0f, 0.625f, 0, 0)},
+       Topology::points);
+  EXPECT_EQ(point.each_written([](int i, int j, float c) { EXPECT_EQ(c, 0.625f) << i << "," << j; }), 9);
 }
 
 TEST(Lines, ClippedAtTheNearPlaneKeepsTheOriginalParametrization) {
@@ -290,32 +288,22 @@ TEST(Lines, ClippedAtTheNearPlaneKeepsTheOriginalParametrization) {
   // endpoint's attributes linearly there, so each visible fragment has the value of the
   // original line at the clip-space point that projects to it.
   Renderer r(2);
-  Texture color(Format::rgba32f, W, H);
-  color.clear(glm::vec4(-1.0f));
-  Framebuffer fb;
-  fb.color[0] = &color;
-  DrawState s;
-  s.viewport = {0, 0, W, H};
+  ValueTarget tg;
   const glm::dvec4 A(-0.5, -0.3, 0.2, 1.0), B(0.9, 0.8, -1.5, -0.2);
   std::vector<ColorVertex> v = {cv(float(A.x), float(A.y), float(A.z), float(A.w), 0, 0, 0),
                                 cv(float(B.x), float(B.y), float(B.z), float(B.w), 1, 0, 0)};
-  r.draw_arrays(s, fb, ColorProgram{}, std::span<const ColorVertex>(v), Topology::lines, 0, 2);
+  draw(r, tg.state, tg.fb, ColorProgram{}, v, Topology::lines);
   // The visible part ends where z = -w.
   const double s_near = (A.z + A.w) / ((A.z + A.w) - (B.z + B.w));
-  int n = 0;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      const float c = color.read(i, j).r;
-      if (c < 0.0f) continue;
-      ++n;
-      // Solve x_window(s) = pixel centre x for the clip parameter s (x-major line).
-      const double X = (i + 0.5) / W * 2.0 - 1.0;  // NDC x of the centre
-      const double sx = (A.x - X * A.w) / ((A.x - X * A.w) - (B.x - X * B.w));
-      EXPECT_LE(sx, s_near + 1e-3);
-      // The fragment's own value is for its projection onto the line; within a pixel
-      // of the centre column the parameter moves by at most its derivative.
-      EXPECT_NEAR(c, sx, 0.02) << i << "," << j;
-    }
+  const int n = tg.each_written([&](int i, int j, float c) {
+    // Solve x_window(s) = pixel centre x for the clip parameter s (x-major line).
+    const double X = (i + 0.5) / W * 2.0 - 1.0;  // NDC x of the centre
+    const double sx = (A.x - X * A.w) / ((A.x - X * A.w) - (B.x - X * B.w));
+    EXPECT_LE(sx, s_near + 1e-3);
+    // The fragment's own value is for its projection onto the line; within a pixel
+    // of the centre column the parameter moves by at most its derivative.
+    EXPECT_NEAR(c, sx, 0.02) << i << "," << j;
+  });
   EXPECT_GT(n, 10);
 }
 
@@ -324,23 +312,10 @@ TEST(Lines, FlatVaryingsComeFromTheLastVertex) {
     static constexpr Interp interpolation(int) { return Interp::flat; }
   };
   Renderer r(1);
-  Texture color(Format::rgba32f, W, H);
-  color.clear(glm::vec4(-1.0f));
-  Framebuffer fb;
-  fb.color[0] = &color;
-  DrawState s;
-  s.viewport = {0, 0, W, H};
-  std::vector<ColorVertex> v = {cv(-0.8f, -0.1f, 0, 1, 0.25f, 0, 0), cv(0.7f, 0.3f, 0, 1, 0.75f, 0, 0)};
-  r.draw_arrays(s, fb, FlatColor{}, std::span<const ColorVertex>(v), Topology::lines, 0, 2);
-  int n = 0;
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      const float c = color.read(i, j).r;
-      if (c < 0.0f) continue;
-      ++n;
-      EXPECT_EQ(c, 0.75f);
-    }
-  EXPECT_GT(n, 40);
+  ValueTarget tg;
+  draw(r, tg.state, tg.fb, FlatColor{}, {cv(-0.8f, -0.1f, 0, 1, 0.25f, 0, 0), cv(0.7f, 0.3f, 0, 1, 0.75f, 0, 0)},
+       Topology::lines);
+  EXPECT_GT(tg.each_written([](int, int, float c) { EXPECT_EQ(c, 0.75f); }), 40);
 }
 
 // GL 4.5 §14.5.2.1: a wide line is the segment moved by -(w - 1) / 2 across it, each of
