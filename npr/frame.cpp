@@ -249,8 +249,8 @@ void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& 
   const bool colored = use_model_colors && mesh.colors.size() == n;
   out.resize(n);
   // In blocks on the renderer's threads: one thread filling the 1M-triangle torus's 500k
-  // vertices took 2% of its frame.
-  constexpr size_t kBlock = 16384;
+  // vertices took 2% of its frame. A block of 4096 still splits the teapot's 5.4k.
+  constexpr size_t kBlock = 4096;
   auto fill = [&](size_t block, int) {
     for (size_t i = block * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
       out[i].position = tvec3<float>(mesh.positions[i]);

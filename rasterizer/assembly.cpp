@@ -37,7 +37,9 @@ template <class I>
 void mark_indices(const I* idx, size_t count, const VertexSource& src, ThreadPool& pool,
                   std::vector<uint8_t>& referenced) {
   // Chunks check and mark in parallel; marks are relaxed byte stores of the same value.
-  constexpr size_t kChunk = 1 << 16;
+  // Small enough that the teapot's 27k indices (55k with adjacency) are several chunks:
+  // one chunk runs on the calling thread alone.
+  constexpr size_t kChunk = 1 << 13;
   const size_t chunks = (count + kChunk - 1) / kChunk;
   std::atomic<size_t> first_bad{std::numeric_limits<size_t>::max()};
   uint8_t* marks = referenced.data();
@@ -226,6 +228,19 @@ void assemble_run(Topology mode, bool adj, const uint32_t* r, size_t n, std::vec
 }
 
 }  // namespace
+
+const uint32_t* primitives_in_place(Topology mode, bool adjacency, const VertexSource& src) {
+  if (!src.indices || src.restart || src.indices->type != IndexType::u32) return nullptr;
+  switch (mode) {
+    case Topology::points:
+    case Topology::lines:
+    case Topology::triangles: return static_cast<const uint32_t*>(src.indices->data);
+    case Topology::lines_adjacency:
+    case Topology::triangles_adjacency:
+      return adjacency ? static_cast<const uint32_t*>(src.indices->data) : nullptr;
+    default: return nullptr;
+  }
+}
 
 void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
                          std::vector<uint32_t>& out, std::vector<uint32_t>& scratch) {

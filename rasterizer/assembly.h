@@ -73,4 +73,13 @@ int vertices_per_primitive(Topology mode, bool adjacency);
 void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
                          std::vector<uint32_t>& out, std::vector<uint32_t>& scratch);
 
+// The primitives as they lie in the index buffer, where assemble_primitives would only
+// copy it: 32-bit indices, no restart, and a list mode whose primitives are consecutive
+// runs of the indices (points, lines, triangles; with adjacency also lines_adjacency and
+// triangles_adjacency). Null otherwise. The first src.size() / vertices_per_primitive
+// runs are the primitives; the draw reads them in place. (The serial copy of the
+// teapot's 55k adjacency indices was a part of its outline frame that a second thread
+// could not share.)
+const uint32_t* primitives_in_place(Topology mode, bool adjacency, const VertexSource& src);
+
 }  // namespace xh

@@ -138,7 +138,7 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
   // Project every vertex the draw shades, once.
   if (win_.size() < vhi) win_.resize(vhi);
   WinVertex* win = win_.data();
-  constexpr size_t kProjectChunk = 4096;
+  constexpr size_t kProjectChunk = 1024;  // a few thousand vertices still split across threads
   pool_.parallel_for((vhi - vlo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
     const size_t b = vlo + c * kProjectChunk;
     project_vertices(pt, b, std::min(vhi, b + kProjectChunk), sp, win);

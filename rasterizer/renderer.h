@@ -157,7 +157,7 @@ class Renderer {
             size_t first, size_t count);
   template <class P> void vertex_stage(const P& program, const attribs_t<P>* vertices,
                                        const VertexSource& src, int stride);
-  template <class P> void geometry_stage(const P& program, size_t prims, int stride);
+  template <class P> void geometry_stage(const P& program, const uint32_t* ids, size_t prims, int stride);
 
   ThreadPool pool_;
   ShadingPath path_ = ShadingPath::simd;
@@ -165,7 +165,7 @@ class Renderer {
   std::vector<float> pt_;          // post-transform vertices
   std::vector<WinVertex> win_;     // the same, projected and snapped
   std::vector<uint8_t> referenced_;
-  std::vector<uint32_t> prims_;    // assembled primitives (all but plain triangle lists)
+  std::vector<uint32_t> prims_;    // assembled primitives, where the indices are not them (primitives_in_place)
   std::vector<uint32_t> scratch_;
   std::vector<GeometrySink> sinks_;  // geometry stage output per primitive chunk
   std::vector<size_t> sink_vert_offset_, sink_prim_offset_;
@@ -185,7 +185,7 @@ class Renderer {
 
 namespace vertex_detail {
 
-inline constexpr size_t kVertexChunk = 2048;
+inline constexpr size_t kVertexChunk = 1024;  // the teapot's 5.4k vertices: six chunks
 
 // Runs the vertex stage on up to 16 vertices `ids` and writes gl_Position and the
 // varyings to the post-transform buffer.
@@ -289,7 +289,7 @@ void Renderer::vertex_stage(const P& program, const attribs_t<P>* vertices,
 }
 
 template <class P>
-void Renderer::geometry_stage(const P& program, size_t prims, int stride) {
+void Renderer::geometry_stage(const P& program, const uint32_t* ids, size_t prims, int stride) {
   constexpr int NI = geometry_in_vertices(P::geometry_in);
   constexpr int KG = float_count<fragment_in<P>::template type>();
   using V = typename P::template Varyings<float>;
@@ -301,7 +301,6 @@ void Renderer::geometry_stage(const P& program, size_t prims, int stride) {
   const size_t chunks = (prims + per_chunk - 1) / per_chunk;
   if (sinks_.size() < chunks) sinks_.resize(chunks);
   const float* pt = pt_.data();
-  const uint32_t* ids = prims_.data();
   pool_.parallel_for(chunks, [&](size_t c, int) {
     GeometrySink& sink = sinks_[c];
     sink.clear();
@@ -370,10 +369,16 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   size_t vhi = src.indices ? src.vertex_count : src.first + src.count;
   int out_stride = stride;
   if constexpr (gs) {
-    assemble_primitives(mode, true, src, prims_, scratch_);
-    const size_t n = prims_.size() / geometry_in_vertices(P::geometry_in);
+    constexpr int NI = geometry_in_vertices(P::geometry_in);
+    const uint32_t* in = primitives_in_place(mode, true, src);
+    size_t n = src.size() / NI;
+    if (!in) {
+      assemble_primitives(mode, true, src, prims_, scratch_);
+      in = prims_.data();
+      n = prims_.size() / NI;
+    }
     last_.primitives_in = n;
-    geometry_stage(program, n, stride);
+    geometry_stage(program, in, n, stride);
     if (trace_) trace_geometry(4 + KF, geometry_out_vertices(P::geometry_out));
     list.cls = P::geometry_out == GeometryOut::points       ? PrimitiveClass::points
                : P::geometry_out == GeometryOut::line_strip ? PrimitiveClass::lines
@@ -390,6 +395,9 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     if (mode == Topology::triangles && !src.restart) {
       list.count = src.size() / 3;  // read straight from the source
       list.src = &src;
+    } else if (const uint32_t* in = primitives_in_place(mode, false, src)) {
+      list.count = src.size() / vertices_per_primitive(mode, false);
+      list.verts = in;
     } else {
       assemble_primitives(mode, false, src, prims_, scratch_);
       list.count = prims_.size() / vertices_per_primitive(mode, false);

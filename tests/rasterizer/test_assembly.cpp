@@ -107,16 +107,24 @@ TEST(Assembly, EveryIndexTypeDrawsTheSame) {
     i16.push_back(uint16_t(i));
     i32.push_back(uint32_t(i));
   }
-  uint64_t hashes[3];
-  int k = 0;
-  Renderer r(1);
-  for (const IndexBuffer& ib : {make_ib(i8), make_ib(i16), make_ib(i32)}) {
-    CountTarget t(64, 32);
-    r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), Topology::triangle_strip, ib);
-    hashes[k++] = hash(t.id);
+  // 32-bit indices of the list modes are read in place (primitives_in_place), the others
+  // assembled; 16 indices leave one over for triangles.
+  for (Topology mode : {Topology::triangle_strip, Topology::triangles, Topology::lines, Topology::points}) {
+    uint64_t hashes[3];
+    uint64_t prims[3];
+    int k = 0;
+    Renderer r(1);
+    for (const IndexBuffer& ib : {make_ib(i8), make_ib(i16), make_ib(i32)}) {
+      CountTarget t(64, 32);
+      r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), mode, ib);
+      prims[k] = r.last_draw().primitives_in;
+      hashes[k++] = hash(t.id);
+    }
+    EXPECT_EQ(hashes[0], hashes[1]) << "mode " << int(mode);
+    EXPECT_EQ(hashes[1], hashes[2]) << "mode " << int(mode);
+    EXPECT_EQ(prims[0], prims[2]) << "mode " << int(mode);
+    EXPECT_EQ(prims[2], mode == Topology::triangle_strip ? 14u : 16u / vertices_per_primitive(mode, false));
   }
-  EXPECT_EQ(hashes[0], hashes[1]);
-  EXPECT_EQ(hashes[1], hashes[2]);
 }
 
 TEST(Assembly, EachReferencedVertexIsShadedOnce) {

@@ -119,6 +119,31 @@ TEST(GeometryStage, StripParityRestartsAfterPrimitiveRestart) {
             (Prims{{1, 2, 3, 6, 5, 4}, {7, 8, 9, 13, 11, 10}, {11, 7, 9, 12, 13, 14}}));
 }
 
+// 32-bit indices of a list mode without restart are the primitives as they stand, and the
+// draw reads them in place (primitives_in_place); with restart on (and no restart value in
+// them) the same indices go through assembly. Both give the primitives of the indices, in
+// order, with the trailing indices of an incomplete primitive ignored.
+TEST(GeometryStage, IndexedListsGiveTheSamePrimitivesReadInPlaceOrAssembled) {
+  std::vector<uint32_t> idx;
+  Prims points;
+  for (uint32_t i = 13; i-- > 0;) {  // 12 .. 0: not the identity order
+    idx.push_back(i);
+    points.push_back({static_cast<int>(i) + 1});
+  }
+  for (PrimitiveRestart restart : {PrimitiveRestart::off, PrimitiveRestart::fixed_index}) {
+    SCOPED_TRACE(restart == PrimitiveRestart::off ? "in place" : "assembled");
+    EXPECT_EQ(record<GeometryIn::points>(Topology::points, 13, &idx, restart), points);
+    EXPECT_EQ(record<GeometryIn::lines>(Topology::lines, 13, &idx, restart),
+              (Prims{{13, 12}, {11, 10}, {9, 8}, {7, 6}, {5, 4}, {3, 2}}));
+    EXPECT_EQ(record<GeometryIn::triangles>(Topology::triangles, 13, &idx, restart),
+              (Prims{{13, 12, 11}, {10, 9, 8}, {7, 6, 5}, {4, 3, 2}}));
+    EXPECT_EQ(record<GeometryIn::lines_adjacency>(Topology::lines_adjacency, 13, &idx, restart),
+              (Prims{{13, 12, 11, 10}, {9, 8, 7, 6}, {5, 4, 3, 2}}));
+    EXPECT_EQ(record<GeometryIn::triangles_adjacency>(Topology::triangles_adjacency, 13, &idx, restart),
+              (Prims{{13, 12, 11, 10, 9, 8}, {7, 6, 5, 4, 3, 2}}));
+  }
+}
+
 TEST(GeometryStage, ModeMustMatchTheInputPrimitive) {
   std::vector<std::array<int, 6>> log(64);
   std::atomic<int> calls{0};
