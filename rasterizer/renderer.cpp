@@ -131,8 +131,12 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
                            const SetupParams& sp) {
   const size_t prims = list.count;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
+  // About eight chunks a thread, of 256 primitives at least (each chunk's bin costs every
+  // tile a look) and at most 32768: the chunk set up last may run while the other threads
+  // have nothing left to take, and a sixteenth of the 1M-triangle torus (62.5k triangles)
+  // kept one of two threads waiting 0.9 ms a frame.
   const size_t per_chunk =
-      std::max<size_t>(256, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
+      std::clamp<size_t>((prims + 8 * pool_.size() - 1) / (8 * pool_.size()), 256, 32768);
   num_chunks_ = (prims + per_chunk - 1) / per_chunk;
   if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
   // Project every vertex the draw shades, once.
