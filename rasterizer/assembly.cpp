@@ -227,23 +227,27 @@ void assemble_run(Topology mode, bool adj, const uint32_t* r, size_t n, std::vec
   }
 }
 
-}  // namespace
-
-const uint32_t* primitives_in_place(Topology mode, bool adjacency, const VertexSource& src) {
-  if (!src.indices || src.restart || src.indices->type != IndexType::u32) return nullptr;
+// Whether the primitives are the index buffer as it stands (assemble_primitives).
+bool in_place(Topology mode, bool adjacency, const VertexSource& src) {
+  if (!src.indices || src.restart || src.indices->type != IndexType::u32) return false;
   switch (mode) {
     case Topology::points:
     case Topology::lines:
-    case Topology::triangles: return static_cast<const uint32_t*>(src.indices->data);
+    case Topology::triangles: return true;
     case Topology::lines_adjacency:
-    case Topology::triangles_adjacency:
-      return adjacency ? static_cast<const uint32_t*>(src.indices->data) : nullptr;
-    default: return nullptr;
+    case Topology::triangles_adjacency: return adjacency;
+    default: return false;
   }
 }
 
-void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
-                         std::vector<uint32_t>& out, std::vector<uint32_t>& scratch) {
+}  // namespace
+
+std::span<const uint32_t> assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
+                                              std::vector<uint32_t>& out, std::vector<uint32_t>& scratch) {
+  if (in_place(mode, adjacency, src)) {
+    const size_t n = src.size();  // less the indices of an incomplete primitive
+    return {static_cast<const uint32_t*>(src.indices->data), n - n % vertices_per_primitive(mode, adjacency)};
+  }
   out.clear();
   const size_t n = src.size();
   if (!src.indices) {
@@ -251,7 +255,7 @@ void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
     scratch.resize(n);
     for (size_t i = 0; i < n; ++i) scratch[i] = static_cast<uint32_t>(src.first + i);
     assemble_run(mode, adjacency, scratch.data(), n, out);
-    return;
+    return out;
   }
   scratch.clear();
   for (size_t i = 0; i < n; ++i) {
@@ -264,6 +268,7 @@ void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
     scratch.push_back(v);
   }
   assemble_run(mode, adjacency, scratch.data(), scratch.size(), out);
+  return out;
 }
 
 }  // namespace xh

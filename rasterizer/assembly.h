@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "rasterizer/state.h"
@@ -70,16 +71,12 @@ int vertices_per_primitive(Topology mode, bool adjacency);
 // - the provoking vertex is the last of each base primitive (§13.4);
 // - restart ends the strip, loop or fan (a loop is closed first); vertices of an
 //   incomplete primitive are dropped, and trailing vertices a mode does not use ignored.
-void assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
-                         std::vector<uint32_t>& out, std::vector<uint32_t>& scratch);
-
-// The primitives as they lie in the index buffer, where assemble_primitives would only
-// copy it: 32-bit indices, no restart, and a list mode whose primitives are consecutive
-// runs of the indices (points, lines, triangles; with adjacency also lines_adjacency and
-// triangles_adjacency). Null otherwise. The first src.size() / vertices_per_primitive
-// runs are the primitives; the draw reads them in place. (The serial copy of the
-// teapot's 55k adjacency indices was a part of its outline frame that a second thread
-// could not share.)
-const uint32_t* primitives_in_place(Topology mode, bool adjacency, const VertexSource& src);
+// The result is `out`, or, where assembly would only copy the index buffer (32-bit
+// indices, no restart, a list mode: points, lines, triangles, and with adjacency
+// lines_adjacency and triangles_adjacency), the index buffer itself, read in place: the
+// serial copy of the teapot's 55k adjacency indices was a part of its outline frame that
+// a second thread could not share.
+std::span<const uint32_t> assemble_primitives(Topology mode, bool adjacency, const VertexSource& src,
+                                              std::vector<uint32_t>& out, std::vector<uint32_t>& scratch);
 
 }  // namespace xh

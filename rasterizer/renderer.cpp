@@ -127,16 +127,21 @@ void Renderer::check_draw(const char* call, const DrawState& s, const Framebuffe
   }
 }
 
+size_t Renderer::primitives_per_chunk(size_t prims) const {
+  // About eight chunks a thread, of 256 primitives at least (each setup chunk's bin costs
+  // every tile a look; each geometry chunk is a sink to gather) and at most 32768: the
+  // chunk done last may run while the other threads have nothing left to take, and a
+  // sixteenth of the 1M-triangle torus (62.5k triangles) kept one of two threads waiting
+  // 0.9 ms a frame in setup.
+  const size_t n = static_cast<size_t>(pool_.size());
+  return std::clamp<size_t>((prims + 8 * n - 1) / (8 * n), 256, 32768);
+}
+
 void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vlo, size_t vhi,
                            const SetupParams& sp) {
   const size_t prims = list.count;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
-  // About eight chunks a thread, of 256 primitives at least (each chunk's bin costs every
-  // tile a look) and at most 32768: the chunk set up last may run while the other threads
-  // have nothing left to take, and a sixteenth of the 1M-triangle torus (62.5k triangles)
-  // kept one of two threads waiting 0.9 ms a frame.
-  const size_t per_chunk =
-      std::clamp<size_t>((prims + 8 * pool_.size() - 1) / (8 * pool_.size()), 256, 32768);
+  const size_t per_chunk = primitives_per_chunk(prims);
   num_chunks_ = (prims + per_chunk - 1) / per_chunk;
   if (chunks_.size() < num_chunks_) chunks_.resize(num_chunks_);
   // Project every vertex the draw shades, once.

@@ -150,6 +150,8 @@ class Renderer {
   // Geometry output of all chunks, concatenated in chunk order into gpt_, gprims_, gids_.
   void gather_geometry(size_t chunks, int stride, int per_prim);
   void finish_stats(size_t tiles);
+  // Primitives per chunk of the geometry stage and of setup.
+  size_t primitives_per_chunk(size_t prims) const;
 
   template <class P>
   void draw(const char* call, const DrawState& state, Framebuffer& fb, const P& program,
@@ -165,7 +167,7 @@ class Renderer {
   std::vector<float> pt_;          // post-transform vertices
   std::vector<WinVertex> win_;     // the same, projected and snapped
   std::vector<uint8_t> referenced_;
-  std::vector<uint32_t> prims_;    // assembled primitives, where the indices are not them (primitives_in_place)
+  std::vector<uint32_t> prims_;    // assembled primitives (where they are not the indices themselves)
   std::vector<uint32_t> scratch_;
   std::vector<GeometrySink> sinks_;  // geometry stage output per primitive chunk
   std::vector<size_t> sink_vert_offset_, sink_prim_offset_;
@@ -297,7 +299,7 @@ void Renderer::geometry_stage(const P& program, const uint32_t* ids, size_t prim
   constexpr int K = float_count<P::template Varyings>();
   static_assert(P::max_vertices >= 1 && P::max_vertices <= kMaxGeometryOutputVertices,
                 "max_vertices must be 1..GL_MAX_GEOMETRY_OUTPUT_VERTICES");
-  const size_t per_chunk = std::max<size_t>(256, (prims + 8 * pool_.size() - 1) / (8 * pool_.size()));
+  const size_t per_chunk = primitives_per_chunk(prims);
   const size_t chunks = (prims + per_chunk - 1) / per_chunk;
   if (sinks_.size() < chunks) sinks_.resize(chunks);
   const float* pt = pt_.data();
@@ -369,16 +371,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   size_t vhi = src.indices ? src.vertex_count : src.first + src.count;
   int out_stride = stride;
   if constexpr (gs) {
-    constexpr int NI = geometry_in_vertices(P::geometry_in);
-    const uint32_t* in = primitives_in_place(mode, true, src);
-    size_t n = src.size() / NI;
-    if (!in) {
-      assemble_primitives(mode, true, src, prims_, scratch_);
-      in = prims_.data();
-      n = prims_.size() / NI;
-    }
+    const std::span<const uint32_t> in = assemble_primitives(mode, true, src, prims_, scratch_);
+    const size_t n = in.size() / geometry_in_vertices(P::geometry_in);
     last_.primitives_in = n;
-    geometry_stage(program, in, n, stride);
+    geometry_stage(program, in.data(), n, stride);
     if (trace_) trace_geometry(4 + KF, geometry_out_vertices(P::geometry_out));
     list.cls = P::geometry_out == GeometryOut::points       ? PrimitiveClass::points
                : P::geometry_out == GeometryOut::line_strip ? PrimitiveClass::lines
@@ -395,13 +391,10 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
     if (mode == Topology::triangles && !src.restart) {
       list.count = src.size() / 3;  // read straight from the source
       list.src = &src;
-    } else if (const uint32_t* in = primitives_in_place(mode, false, src)) {
-      list.count = src.size() / vertices_per_primitive(mode, false);
-      list.verts = in;
     } else {
-      assemble_primitives(mode, false, src, prims_, scratch_);
-      list.count = prims_.size() / vertices_per_primitive(mode, false);
-      list.verts = prims_.data();
+      const std::span<const uint32_t> in = assemble_primitives(mode, false, src, prims_, scratch_);
+      list.count = in.size() / vertices_per_primitive(mode, false);
+      list.verts = in.data();
     }
     last_.primitives_in = list.count;
   }

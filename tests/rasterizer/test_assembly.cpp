@@ -107,7 +107,7 @@ TEST(Assembly, EveryIndexTypeDrawsTheSame) {
     i16.push_back(uint16_t(i));
     i32.push_back(uint32_t(i));
   }
-  // 32-bit indices of the list modes are read in place (primitives_in_place), the others
+  // 32-bit indices of the list modes are read in place (assemble_primitives), the others
   // assembled; 16 indices leave one over for triangles.
   for (Topology mode : {Topology::triangle_strip, Topology::triangles, Topology::lines, Topology::points}) {
     uint64_t hashes[3];

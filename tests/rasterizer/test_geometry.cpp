@@ -120,7 +120,7 @@ TEST(GeometryStage, StripParityRestartsAfterPrimitiveRestart) {
 }
 
 // 32-bit indices of a list mode without restart are the primitives as they stand, and the
-// draw reads them in place (primitives_in_place); with restart on (and no restart value in
+// draw reads them in place (assemble_primitives); with restart on (and no restart value in
 // them) the same indices go through assembly. Both give the primitives of the indices, in
 // order, with the trailing indices of an incomplete primitive ignored.
 TEST(GeometryStage, IndexedListsGiveTheSamePrimitivesReadInPlaceOrAssembled) {
