@@ -36,6 +36,8 @@ namespace xh {
 
 struct Gooch : SeedSurface {
   static constexpr const char* name = "gooch";
+  // Its specular term's pow and second normalization (seed_specular): packed pixels pay.
+  static constexpr bool costly_fragment = true;
   XH_PARAMS(XH_GOOCH_PARAMS)
 
   // ---- fragment stage ----

@@ -42,6 +42,8 @@ namespace xh {
 
 struct Toon : SeedSurface {
   static constexpr const char* name = "toon";
+  // Its specular term's pow and second normalization (seed_specular): packed pixels pay.
+  static constexpr bool costly_fragment = true;
   XH_PARAMS(XH_TOON_PARAMS)
 
   // ---- fragment stage ----

@@ -18,6 +18,11 @@
 //                                                   // false allows the early depth test
 //   static constexpr bool writes_depth = false;     // fragment() sets out.gl_FragDepth
 //   static constexpr bool uses_derivatives = false; // fills gl.dFdx / gl.dFdy
+//   static constexpr bool costly_fragment = false;  // a hint, for speed only (the bytes are
+//                                                   // the same): the fragment stage costs
+//                                                   // several normalizations and a pow or
+//                                                   // more, and the fast path packs the pixels
+//                                                   // of more tiles for it (raster.h)
 //   static constexpr Interp interpolation(int c);   // qualifier of fragment input float c
 //   static constexpr const char* varying_decl = "vec3 n; vec3 e;";  // Varyings as GLSL
 //                                                   // (names for traces, trace.h; checked
@@ -221,6 +226,10 @@ template <class P> constexpr bool program_writes_depth() {
 }
 template <class P> constexpr bool program_uses_derivatives() {
   if constexpr (requires { P::uses_derivatives; }) return P::uses_derivatives;
+  else return false;
+}
+template <class P> constexpr bool program_costly_fragment() {
+  if constexpr (requires { P::costly_fragment; }) return P::costly_fragment;
   else return false;
 }
 template <class P> constexpr Interp program_interpolation(int c) {

@@ -812,6 +812,16 @@ inline constexpr int kPackMost = 8;
 // unpacked, 2.62 ms with every tile packed, 2.36 ms so (1920x1080; 0.88, 0.99 and 0.90 ms
 // at 512x512), while the 1M torus keeps its gain (32.8, 31.7 and 31.9 ms).
 inline constexpr size_t kPackTileMin = 256;
+// A costly fragment stage (program_costly_fragment) saves more with every lane, and its
+// tiles are packed from a mean of 64 pixels per primitive. The 100k torus's tiles at 1080p
+// hold mostly 64 to 256 (triangles of some 13 pixels): toon there 7.24 -> 6.80 ms, Gooch
+// 7.17 -> 6.81 on 2 threads (256 against 64, two runs each), with no frame of toon or Gooch
+// on the teapot or the 6k torus slower by more than 0.01 ms. Diffuse and rim (one
+// normalization, no specular term) keep 256: there packing those tiles cost the teapot
+// 2.13 -> 2.21 ms (diffuse) and 2.26 -> 2.30 (rim) at 1080p.
+inline constexpr size_t kPackTileMinCostly = 64;
+template <class P>
+inline constexpr size_t kPackTileMinFor = program_costly_fragment<P>() ? kPackTileMinCostly : kPackTileMin;
 template <class P, bool Scalar>
 inline constexpr bool kPackPixels = !Scalar && !program_uses_derivatives<P>() && !program_discards<P>() &&
                                     !program_writes_depth<P>() && !is_post_pass<P>;
@@ -1364,7 +1374,7 @@ XH_INLINE void raster_tile_body(const RasterJob& job, const P& prog, int tile) {
   size_t binned = 0;
   for (size_t c = 0; c < job.num_chunks; ++c) binned += job.chunks[c].bins[tile].size();
   if constexpr (kPackPixels<P, Scalar>) {  // kPackTileMin
-    if (binned < kPackTileMin) pack.most = 0;
+    if (binned < kPackTileMinFor<P>) pack.most = 0;
   }
   // A tile of many small primitives touches most of its depth and colour lines, each
   // first at some triangle's early depth test or colour write, at a cache miss's full

@@ -135,6 +135,33 @@ TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
   expect_reference_bytes<PackProbe>(false, 1.0 / 3.0);
   expect_reference_bytes<PackProbe>(true, 0.5);
 }
+// A program that declares its fragment stage costly packs the pixels of tiles with fewer
+// primitives too (raster.h kPackTileMinCostly): here 400 small triangles, under 256 in each
+// of the four tiles and at least 64 in three (the 100x80 target's tiles cover 4096, 2304,
+// 1024 and 576 pixels). The same program without the hint shades every block whole.
+struct CostlyProbe : PackProbe {
+  static constexpr bool costly_fragment = true;
+};
+TEST(PixelPacking, CostlyFragmentStagesPackTilesOfFewerPrimitives) {
+  const std::vector<ProbeVertex> v = crowd(400, false);
+  const Result ref = run<PackProbe>(1, ShadingPath::scalar, Isa::generic, v);
+  ASSERT_GT(ref.lit, 400);
+  for (int threads : {1, 2}) {
+    const Result plain = run<PackProbe>(threads, ShadingPath::simd, Isa::automatic, v);
+    const Result costly = run<CostlyProbe>(threads, ShadingPath::simd, Isa::automatic, v);
+    const std::string what = std::to_string(threads) + " threads";
+    EXPECT_EQ(plain.stats.blocks, ref.stats.blocks) << what << ": no tile of 256 primitives, none packed";
+    EXPECT_LT(double(costly.stats.blocks), 0.6 * double(ref.stats.blocks))
+        << what << ": " << costly.stats.blocks << " groups against " << ref.stats.blocks << " blocks";
+    for (const Result* fast : {&plain, &costly}) {
+      EXPECT_EQ(fast->color, ref.color) << what;
+      EXPECT_EQ(fast->ids, ref.ids) << what;
+      EXPECT_EQ(fast->hdr, ref.hdr) << what;
+      EXPECT_EQ(fast->depth, ref.depth) << what;
+      EXPECT_EQ(fast->stats.fragments_written, ref.stats.fragments_written) << what;
+    }
+  }
+}
 // Batches hold one triangle's quads, so they save fewer groups (0.85 and 0.81 of the
 // blocks here).
 TEST(QuadBatching, CrowdedSmallTrianglesWithDerivativesGiveTheReferenceBytes) {
