@@ -56,8 +56,14 @@ struct SeedSurface {
   template <class T> XH_INLINE tvec3<T> eye_direction(const tvec3<T>& e) const {
     return orthographic ? tvec3<T>(T(0.0f), T(0.0f), T(1.0f)) : normalize(e);
   }
-  // l: towards the light, in eye space (uniform over the draw, so computed once).
-  glm::vec3 light() const { return glm::normalize(glm::vec3(m_view * -l_dir)); }
+  // l: towards the light, in eye space. Uniform over the draw, so prepare() computes it once
+  // per draw (program.h). Computed in every fragment call, as the seed's GLSL does, it was
+  // a matrix product, a square root and a division per group of 16 lanes: the compiler
+  // cannot hoist them out of the tile loop, whose depth and colour stores might alias the
+  // program's floats (toon on the 6k torus at 1080p, 2 threads: 3.10 -> 2.94 ms).
+  void prepare() { l_eye = glm::normalize(glm::vec3(m_view * -l_dir)); }
+  glm::vec3 light() const { return l_eye; }
+  glm::vec3 l_eye{0.0f};  // set by prepare()
 
   template <class T> using Attribs = SurfaceAttribs<T>;
   template <class T> struct Varyings {

@@ -24,6 +24,9 @@
 //                                                   // more, and the fast path packs the pixels
 //                                                   // of more tiles for it (raster.h)
 //   static constexpr Interp interpolation(int c);   // qualifier of fragment input float c
+//   void prepare();  // the uniform expressions: each draw calls it once, on its own copy
+//                    // of the program (made after the uniforms are set), where GLSL
+//                    // evaluates them in every invocation
 //   static constexpr const char* varying_decl = "vec3 n; vec3 e;";  // Varyings as GLSL
 //                                                   // (names for traces, trace.h; checked
 //                                                   // against the struct's floats)
@@ -227,6 +230,9 @@ template <class P> constexpr bool program_writes_depth() {
 template <class P> constexpr bool program_uses_derivatives() {
   if constexpr (requires { P::uses_derivatives; }) return P::uses_derivatives;
   else return false;
+}
+template <class P> constexpr bool program_prepares() {
+  return requires(P& p) { p.prepare(); };
 }
 template <class P> constexpr bool program_costly_fragment() {
   if constexpr (requires { P::costly_fragment; }) return P::costly_fragment;

@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -324,7 +325,7 @@ void Renderer::geometry_stage(const P& program, const uint32_t* ids, size_t prim
 }
 
 template <class P>
-void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, const P& program,
+void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, const P& given,
                     std::span<const attribs_t<P>> vertices, Topology mode, const IndexBuffer* ib,
                     size_t first, size_t count) {
   static_assert(check_float_struct<P::template Attribs>());
@@ -353,6 +354,14 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   const VertexSource src =
       make_vertex_source(call, state, ib, first, count, vertices.size(), pool_, referenced_);
   if (src.size() == 0) return;
+  // The program's uniform expressions (its optional prepare()), evaluated once, on the
+  // draw's own copy: every stage below reads that copy.
+  std::optional<P> prepared;
+  if constexpr (program_prepares<P>()) {
+    prepared.emplace(given);
+    prepared->prepare();
+  }
+  const P& program = prepared ? *prepared : given;
 
   const int stride = 4 + K;
   if (pt_.size() < vertices.size() * stride) pt_.resize(vertices.size() * stride);

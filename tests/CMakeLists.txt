@@ -16,6 +16,7 @@ add_executable(crosshatch_tests
   rasterizer/test_sampler.cpp
   rasterizer/test_post.cpp
   rasterizer/test_trace.cpp
+  rasterizer/test_program.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp
   io/test_image.cpp
