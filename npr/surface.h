@@ -60,7 +60,7 @@ struct SeedSurface {
   // per draw (program.h). Computed in every fragment call, as the seed's GLSL does, it was
   // a matrix product, a square root and a division per group of 16 lanes: the compiler
   // cannot hoist them out of the tile loop, whose depth and colour stores might alias the
-  // program's floats (toon on the 6k torus at 1080p, 2 threads: 3.10 -> 2.94 ms).
+  // program's floats (toon on the 6k torus at 1080p, 2 threads: 3.10 -> 2.95 ms).
   void prepare() { l_eye = glm::normalize(glm::vec3(m_view * -l_dir)); }
   glm::vec3 light() const { return l_eye; }
   glm::vec3 l_eye{0.0f};  // set by prepare()

@@ -54,6 +54,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 #include <type_traits>
 
@@ -234,6 +235,17 @@ template <class P> constexpr bool program_uses_derivatives() {
 template <class P> constexpr bool program_prepares() {
   return requires(P& p) { p.prepare(); };
 }
+// The program a draw or a post pass runs: `given` itself, or, where it has a prepare(), a
+// copy of it in `copy`, prepared.
+template <class P> const P& prepared_program(const P& given, std::optional<P>& copy) {
+  if constexpr (program_prepares<P>()) {
+    copy.emplace(given);
+    copy->prepare();
+    return *copy;
+  } else {
+    return given;
+  }
+}
 template <class P> constexpr bool program_costly_fragment() {
   if constexpr (requires { P::costly_fragment; }) return P::costly_fragment;
   else return false;
@@ -270,7 +282,7 @@ template <class P> using attribs_t = typename P::template Attribs<float>;
 // gl_FragCoord is as in any pass. A post program declares only
 //   template <class T> XH_INLINE void fragment(const PostVaryings<T>& in,
 //       const FragmentInputs<T, PostVaryings<T>>& gl, FragmentOutputs<T, N>& out) const;
-// (and the optional members of any program: outputs, discards, uses_derivatives).
+// (and the optional members of any program: outputs, discards, uses_derivatives, prepare).
 template <class T> struct PostVaryings {
   tvec2<T> texCoord;
 };

@@ -116,7 +116,8 @@ class Renderer {
     v[2].position = tvec4<float>(-1.0f, 3.0f, 0.0f, 1.0f);
     v[2].texCoord = tvec2<float>(0.0f, 2.0f);
     PostPass<Post> pass;
-    pass.post = &program;
+    std::optional<Post> prepared;  // the post program's own prepare(): PostPass has none
+    pass.post = &prepared_program(program, prepared);
     DrawState s = state;
     s.cull = CullFace::none;
     draw<PostPass<Post>>("post", s, fb, pass, std::span<const A>(v, 3), Topology::triangles, nullptr, 0, 3);
@@ -357,11 +358,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   // The program's uniform expressions (its optional prepare()), evaluated once, on the
   // draw's own copy: every stage below reads that copy.
   std::optional<P> prepared;
-  if constexpr (program_prepares<P>()) {
-    prepared.emplace(given);
-    prepared->prepare();
-  }
-  const P& program = prepared ? *prepared : given;
+  const P& program = prepared_program(given, prepared);
 
   const int stride = 4 + K;
   if (pt_.size() < vertices.size() * stride) pt_.resize(vertices.size() * stride);

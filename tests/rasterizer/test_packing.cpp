@@ -137,8 +137,8 @@ TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
 }
 // A program that declares its fragment stage costly packs the pixels of tiles with fewer
 // primitives too (raster.h kPackTileMinCostly): here 400 small triangles, under 256 in each
-// of the four tiles and at least 64 in three (the 100x80 target's tiles cover 4096, 2304,
-// 1024 and 576 pixels). The same program without the hint shades every block whole.
+// of the four tiles (the 100x80 target's tiles cover 4096, 2304, 1024 and 576 pixels). The
+// same program without the hint shades every block whole.
 struct CostlyProbe : PackProbe {
   static constexpr bool costly_fragment = true;
 };

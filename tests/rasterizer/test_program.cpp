@@ -51,5 +51,31 @@ TEST(ProgramPrepare, EachDrawPreparesItsOwnCopyAfterTheUniformsAreSet) {
   }
 }
 
+// A post program's prepare() runs too, once per pass, on the pass's own copy.
+struct HalfTintPost {
+  glm::vec4 tint{0.25f, 0.5f, 0.75f, 1.0f};
+  glm::vec4 half{0.0f};
+  void prepare() { half = tint * 0.5f; }
+  template <class T>
+  void fragment(const PostVaryings<T>&, const FragmentInputs<T, PostVaryings<T>>&, FragmentOutputs<T, 1>& out) const {
+    out.color[0] = tvec4<T>(T(half.x), T(half.y), T(half.z), T(half.w));
+  }
+};
+
+TEST(ProgramPrepare, PostPassesPrepareTheirProgram) {
+  const int w = 70, h = 9;
+  Texture color(Format::rgba32f, w, h);
+  color.clear(glm::vec4(9.0f));
+  Framebuffer fb;
+  fb.color[0] = &color;
+  DrawState s;
+  s.viewport = {0, 0, w, h};
+  Renderer r(2);
+  HalfTintPost p;
+  r.post(s, fb, p);
+  EXPECT_EQ(p.half, glm::vec4(0.0f)) << "the caller's program is unchanged";
+  for (int x : {0, 40, w - 1}) EXPECT_EQ(color.read(x, 4), glm::vec4(0.125f, 0.25f, 0.375f, 0.5f)) << "x " << x;
+}
+
 }  // namespace
 }  // namespace xh::test
