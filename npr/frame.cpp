@@ -267,6 +267,21 @@ void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& 
   }
 }
 
+VertexArrays<SurfaceAttribs<float>> surface_arrays(const Mesh& mesh, bool use_model_colors,
+                                                   const glm::vec3& constant_color) {
+  using A = SurfaceAttribs<float>;
+  const size_t n = mesh.positions.size();
+  VertexArrays<A> va(n);
+  va.array(&A::position, std::span<const glm::vec3>(mesh.positions));
+  if (mesh.normals.size() == n) va.array(&A::normal, std::span<const glm::vec3>(mesh.normals));
+  else va.constant(&A::normal, glm::vec3(0, 0, 1));
+  if (mesh.uvs.size() == n) va.array(&A::uv, std::span<const glm::vec2>(mesh.uvs));
+  else va.constant(&A::uv, glm::vec2(0.0f, 0.0f));
+  if (use_model_colors && mesh.colors.size() == n) va.array(&A::color, std::span<const glm::vec3>(mesh.colors));
+  else va.constant(&A::color, constant_color);
+  return va;
+}
+
 const std::vector<uint32_t>& AdjacencyCache::get(const Mesh& m, bool* rebuilt) {
   const bool stale = of_indices_ != m.indices || of_positions_ != m.positions;
   if (stale) {
@@ -308,8 +323,8 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
   const bool anchored = plan.anchored;
   const int ps = plan.pixel_size, sw = plan.sw, sh = plan.sh;
   const Transforms& tf = plan.tf;
-  surface_vertices(mesh, chain.model_colors, chain.surface_color(), fc.verts_, &r);
-  const std::span<const SurfaceAttribs<float>> vspan(fc.verts_);
+  // Every pass reads the mesh's own arrays (no copy of them per frame).
+  const VertexArrays<SurfaceAttribs<float>> verts = surface_arrays(mesh, chain.model_colors, chain.surface_color());
   const IndexBuffer ib{IndexType::u32, mesh.indices.data(), mesh.indices.size()};
 
   Texture color = fc.take(Format::rgba8, sw, sh), depth = fc.take(Format::depth32f, sw, sh);
@@ -373,16 +388,16 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
             BaseColorTextured<P> tp(program);
             const Mesh::TextureRef& t = mesh.textures[size_t(part.texture)];
             tp.baseColorTexture = Sampler2D{t.image.get(), t.sampler};
-            r.draw_elements(state, fb, tp, vspan, Topology::triangles, pib);
+            r.draw_elements(state, fb, tp, verts, Topology::triangles, pib);
           } else {
-            r.draw_elements(state, fb, program, vspan, Topology::triangles, pib);
+            r.draw_elements(state, fb, program, verts, Topology::triangles, pib);
           }
           count(chain.surface + " (part)");
         }
         return;
       }
     }
-    r.draw_elements(state, fb, program, vspan, Topology::triangles, ib);
+    r.draw_elements(state, fb, program, verts, Topology::triangles, ib);
     count(chain.surface);
   };
 
@@ -413,7 +428,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     ls.line_width = plan.line_width;
     const IndexBuffer aib{IndexType::u32, adj.data(), adj.size()};
     begin_trace("outlines", "outlines", anchored);
-    r.draw_elements(ls, fb, chain.outline, vspan, Topology::triangles_adjacency, aib);
+    r.draw_elements(ls, fb, chain.outline, verts, Topology::triangles_adjacency, aib);
     count("outlines");
     if (trace) end_trace({{"colour", color}});
     st.lines += r.last_draw().primitives_out;
@@ -436,7 +451,7 @@ Texture render_frame(Renderer& r, const FrameScene& scene, FilterChain& chain, i
     DrawState gs = state;
     gs.polygon_offset = false;
     begin_trace("gbuffer", "gbuffer", anchored);
-    r.draw_elements(gs, gfb, g, vspan, Topology::triangles, ib);
+    r.draw_elements(gs, gfb, g, verts, Topology::triangles, ib);
     count("gbuffer");
     if (trace) end_trace({{"gbuffer", gbuf}, {"depth", gdepth}});
   }

@@ -158,7 +158,6 @@ class FrameCache {
  private:
   friend Texture render_frame(Renderer&, const FrameScene&, FilterChain&, int, int, FrameStats*, FrameCache*, FrameTrace*);
   std::vector<Texture> free_;
-  std::vector<SurfaceAttribs<float>> verts_;
   AdjacencyCache adjacency_;
 };
 
@@ -168,6 +167,12 @@ class FrameCache {
 // r's threads where r is given.
 void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
                       std::vector<SurfaceAttribs<float>>& out, Renderer* r = nullptr);
+
+// The same vertices as surface_vertices, as the mesh's own arrays and constants
+// (vertex_arrays.h): what render_frame draws from, without copying them. The mesh must
+// outlive the draws.
+VertexArrays<SurfaceAttribs<float>> surface_arrays(const Mesh& mesh, bool use_model_colors,
+                                                   const glm::vec3& constant_color);
 
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
 // any thread count. With a cache, buffers are reused between frames; give the image back
@@ -205,7 +210,7 @@ const TonalArtMap& shared_tonal_art_map();
 // (peak resident size of `crosshatch render`, 1080p against 4K, teapot:48 against
 // teapot:96): 12 bytes per pixel for the surface pass (colour, depth, output), 20 more
 // with the G-buffer (Sobel on normals or depth), 4 more per post pass; about 300 bytes
-// per triangle (vertex buffer, shaded vertices, setup and bins, adjacency).
+// per triangle (the mesh, shaded vertices, setup and bins, adjacency).
 inline constexpr uint64_t kFrameBytesPerPixel = 12, kGBufferBytesPerPixel = 20, kPostBytesPerPixel = 4;
 inline constexpr uint64_t kFrameBytesPerTriangle = 300;
 uint64_t estimate_frame_bytes(const FilterChain& chain, int w, int h, uint64_t triangles);

@@ -27,6 +27,7 @@
 #include "rasterizer/state.h"
 #include "rasterizer/thread_pool.h"
 #include "rasterizer/trace.h"
+#include "rasterizer/vertex_arrays.h"
 
 namespace xh {
 
@@ -130,6 +131,18 @@ class Renderer {
                      const IndexBuffer& indices) {
     draw<P>("draw_elements", state, fb, program, vertices, mode, &indices, 0, 0);
   }
+  // The same two draws with the attributes in separate arrays or constant (vertex_arrays.h):
+  // the same bytes as from an interleaved array of the same values.
+  template <class P>
+  void draw_arrays(const DrawState& state, Framebuffer& fb, const P& program,
+                   const VertexArrays<attribs_t<P>>& vertices, Topology mode, size_t first, size_t count) {
+    draw<P>("draw_arrays", state, fb, program, vertices, mode, nullptr, first, count);
+  }
+  template <class P>
+  void draw_elements(const DrawState& state, Framebuffer& fb, const P& program,
+                     const VertexArrays<attribs_t<P>>& vertices, Topology mode, const IndexBuffer& indices) {
+    draw<P>("draw_elements", state, fb, program, vertices, mode, &indices, 0, 0);
+  }
 
  private:
   // The checks of a draw that do not depend on the program. Throws xh::Error.
@@ -155,12 +168,13 @@ class Renderer {
   // Primitives per chunk of the geometry stage and of setup.
   size_t primitives_per_chunk(size_t prims) const;
 
-  template <class P>
+  // Vertices: std::span<const attribs_t<P>> (one interleaved array) or
+  // VertexArrays<attribs_t<P>>.
+  template <class P, class Vertices>
   void draw(const char* call, const DrawState& state, Framebuffer& fb, const P& program,
-            std::span<const attribs_t<P>> vertices, Topology mode, const IndexBuffer* ib,
-            size_t first, size_t count);
-  template <class P> void vertex_stage(const P& program, const attribs_t<P>* vertices,
-                                       const VertexSource& src, int stride);
+            const Vertices& vertices, Topology mode, const IndexBuffer* ib, size_t first, size_t count);
+  template <class P, class Vertices>
+  void vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride);
   template <class P> void geometry_stage(const P& program, const uint32_t* ids, size_t prims, int stride);
 
   ThreadPool pool_;
@@ -191,11 +205,55 @@ namespace vertex_detail {
 
 inline constexpr size_t kVertexChunk = 1024;  // the teapot's 5.4k vertices: six chunks
 
+// VertexArrays' attributes of up to 16 vertices, staged as an interleaved array of 16
+// (lane l: vertex ids[l]; idle lanes repeat the first vertex) for shade_vertices to read as
+// it reads one. Its constants are written once (first()), and each group copies only the
+// arrays, with the float count of each a constant of the copy loop: read attribute by
+// attribute and lane by lane with run-time counts, the 1M-triangle torus's vertex stage
+// took 2.9 ms instead of 1.5 (2 threads).
+template <class A>
+struct StagedVertices {
+  static constexpr int kFloats = VertexArrays<A>::kFloats;
+  alignas(64) float lane[16][kFloats];
+  static constexpr uint32_t kLanes[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  XH_INLINE void first(const VertexArrays<A>& va) {
+    for (int l = 0; l < 16; ++l) {
+      for (int c = 0; c < kFloats; ++c) lane[l][c] = va.current(c);
+    }
+  }
+  template <int F>
+  XH_INLINE void copy(const typename VertexArrays<A>::Array& ar, const uint32_t* ids, int n) {
+    for (int l = 0; l < 16; ++l) {
+      const float* src = ar.data + static_cast<size_t>(ids[l < n ? l : 0]) * F;
+      float* dst = lane[l] + ar.first;
+      for (int c = 0; c < F; ++c) dst[c] = src[c];
+    }
+  }
+  XH_INLINE void stage(const VertexArrays<A>& va, const uint32_t* ids, int n) {
+    for (int a = 0; a < va.arrays(); ++a) {
+      const typename VertexArrays<A>::Array& ar = va.array_at(a);
+      switch (ar.floats) {
+        case 1: copy<1>(ar, ids, n); break;
+        case 2: copy<2>(ar, ids, n); break;
+        case 3: copy<3>(ar, ids, n); break;
+        case 4: copy<4>(ar, ids, n); break;
+        default:
+          for (int l = 0; l < 16; ++l) {
+            const float* src = ar.data + static_cast<size_t>(ids[l < n ? l : 0]) * static_cast<size_t>(ar.floats);
+            for (int c = 0; c < ar.floats; ++c) lane[l][ar.first + c] = src[c];
+          }
+      }
+    }
+  }
+  const A* vertices() const { return reinterpret_cast<const A*>(lane); }
+};
+
 // Runs the vertex stage on up to 16 vertices `ids` and writes gl_Position and the
-// varyings to the post-transform buffer.
+// varyings to the post-transform buffer. Lane l's attributes are verts[in[l]] (in = ids
+// for an interleaved array; 0 ... 15 for StagedVertices).
 template <class P, bool Scalar>
-XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const uint32_t* ids,
-                              int n, float* pt, int stride) {
+XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const uint32_t* in_ids,
+                              const uint32_t* ids, int n, float* pt, int stride) {
   using A = typename P::template Attribs<vfloat>;
   using V = typename P::template Varyings<vfloat>;
   using Vs = typename P::template Varyings<float>;
@@ -205,7 +263,7 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
     for (int l = 0; l < n; ++l) {
       Vs out;
       tvec4<float> pos;
-      prog.vertex(verts[ids[l]], out, pos);
+      prog.vertex(verts[in_ids[l]], out, pos);
       float* dst = pt + static_cast<size_t>(ids[l]) * stride;
       dst[0] = pos.x; dst[1] = pos.y; dst[2] = pos.z; dst[3] = pos.w;
       if constexpr (K > 0) std::memcpy(dst + 4, &out, sizeof(float) * K);
@@ -216,7 +274,7 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
       vfloat* ia = reinterpret_cast<vfloat*>(&in);
       for (int l = 0; l < 16; ++l) {
         // Idle lanes repeat the first vertex: no garbage reaches the shader.
-        const float* src = reinterpret_cast<const float*>(&verts[ids[l < n ? l : 0]]);
+        const float* src = reinterpret_cast<const float*>(&verts[in_ids[l < n ? l : 0]]);
         for (int c = 0; c < KA; ++c) ia[c].set(l, src[c]);
       }
     }
@@ -232,11 +290,26 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
   }
 }
 
-// One chunk of the vertex id range [b, e): the referenced ids, 16 at a time.
+// shade_vertices of the group `ids`, from an interleaved array or, staged, from VertexArrays.
 template <class P, bool Scalar>
-XH_INLINE uint64_t vertex_chunk_body(const P& prog, const attribs_t<P>* verts,
+XH_INLINE void shade_group(const P& prog, const attribs_t<P>* verts, StagedVertices<attribs_t<P>>&,
+                           const uint32_t* ids, int n, float* pt, int stride) {
+  shade_vertices<P, Scalar>(prog, verts, ids, ids, n, pt, stride);
+}
+template <class P, bool Scalar>
+XH_INLINE void shade_group(const P& prog, const VertexArrays<attribs_t<P>>& va, StagedVertices<attribs_t<P>>& stage,
+                           const uint32_t* ids, int n, float* pt, int stride) {
+  stage.stage(va, ids, n);
+  shade_vertices<P, Scalar>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride);
+}
+
+// One chunk of the vertex id range [b, e): the referenced ids, 16 at a time.
+template <class P, bool Scalar, class Src>
+XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
                                      const uint8_t* referenced, size_t b, size_t e, float* pt,
                                      int stride) {
+  [[maybe_unused]] StagedVertices<attribs_t<P>> stage;  // VertexArrays only
+  if constexpr (std::is_same_v<Src, VertexArrays<attribs_t<P>>>) stage.first(verts);
   uint32_t ids[16];
   int n = 0;
   uint64_t shaded = 0;
@@ -244,33 +317,31 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const attribs_t<P>* verts,
     if (referenced && !referenced[v]) continue;
     ids[n++] = static_cast<uint32_t>(v);
     if (n == 16) {
-      shade_vertices<P, Scalar>(prog, verts, ids, n, pt, stride);
+      shade_group<P, Scalar>(prog, verts, stage, ids, n, pt, stride);
       shaded += n;
       n = 0;
     }
   }
-  if (n) shade_vertices<P, Scalar>(prog, verts, ids, n, pt, stride);
+  if (n) shade_group<P, Scalar>(prog, verts, stage, ids, n, pt, stride);
   return shaded + n;
 }
 
-template <class P, bool Scalar>
-XH_FLATTEN uint64_t vertex_chunk_generic(const P& prog, const attribs_t<P>* verts,
-                                                       const uint8_t* referenced, size_t b,
-                                                       size_t e, float* pt, int stride) {
-  return vertex_chunk_body<P, Scalar>(prog, verts, referenced, b, e, pt, stride);
+template <class P, bool Scalar, class Src>
+XH_FLATTEN uint64_t vertex_chunk_generic(const P& prog, const Src& verts, const uint8_t* referenced, size_t b,
+                                         size_t e, float* pt, int stride) {
+  return vertex_chunk_body<P, Scalar, Src>(prog, verts, referenced, b, e, pt, stride);
 }
-template <class P, bool Scalar>
+template <class P, bool Scalar, class Src>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN uint64_t
-vertex_chunk_avx512(const P& prog, const attribs_t<P>* verts, const uint8_t* referenced,
-                    size_t b, size_t e, float* pt, int stride) {
-  return vertex_chunk_body<P, Scalar>(prog, verts, referenced, b, e, pt, stride);
+vertex_chunk_avx512(const P& prog, const Src& verts, const uint8_t* referenced, size_t b, size_t e, float* pt,
+                    int stride) {
+  return vertex_chunk_body<P, Scalar, Src>(prog, verts, referenced, b, e, pt, stride);
 }
 
 }  // namespace vertex_detail
 
-template <class P>
-void Renderer::vertex_stage(const P& program, const attribs_t<P>* vertices,
-                            const VertexSource& src, int stride) {
+template <class P, class Vertices>
+void Renderer::vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride) {
   using namespace vertex_detail;
   const size_t lo = src.indices ? 0 : src.first;
   const size_t hi = src.indices ? src.vertex_count : src.first + src.count;
@@ -280,14 +351,19 @@ void Renderer::vertex_stage(const P& program, const attribs_t<P>* vertices,
   float* pt = pt_.data();
   const bool scalar = path_ == ShadingPath::scalar;
   const bool wide = isa_ == Isa::avx512;
-  pool_.parallel_for(chunks, [&](size_t c, int) {
-    const size_t b = lo + c * kVertexChunk, e = std::min(hi, b + kVertexChunk);
-    uint64_t n;
-    if (scalar) n = vertex_chunk_generic<P, true>(program, vertices, referenced, b, e, pt, stride);
-    else if (wide) n = vertex_chunk_avx512<P, false>(program, vertices, referenced, b, e, pt, stride);
-    else n = vertex_chunk_generic<P, false>(program, vertices, referenced, b, e, pt, stride);
-    shaded_[c] = n;
-  });
+  auto run = [&](const auto& in) {  // an interleaved array's pointer, or VertexArrays
+    using Src = std::decay_t<decltype(in)>;
+    pool_.parallel_for(chunks, [&](size_t c, int) {
+      const size_t b = lo + c * kVertexChunk, e = std::min(hi, b + kVertexChunk);
+      uint64_t n;
+      if (scalar) n = vertex_chunk_generic<P, true, Src>(program, in, referenced, b, e, pt, stride);
+      else if (wide) n = vertex_chunk_avx512<P, false, Src>(program, in, referenced, b, e, pt, stride);
+      else n = vertex_chunk_generic<P, false, Src>(program, in, referenced, b, e, pt, stride);
+      shaded_[c] = n;
+    });
+  };
+  if constexpr (std::is_same_v<Vertices, VertexArrays<attribs_t<P>>>) run(vertices);
+  else run(vertices.data());
   last_.vertices_shaded = 0;
   for (uint64_t n : shaded_) last_.vertices_shaded += n;
 }
@@ -325,10 +401,9 @@ void Renderer::geometry_stage(const P& program, const uint32_t* ids, size_t prim
   gather_geometry(chunks, 4 + KG, geometry_out_vertices(P::geometry_out));
 }
 
-template <class P>
+template <class P, class Vertices>
 void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, const P& given,
-                    std::span<const attribs_t<P>> vertices, Topology mode, const IndexBuffer* ib,
-                    size_t first, size_t count) {
+                    const Vertices& vertices, Topology mode, const IndexBuffer* ib, size_t first, size_t count) {
   static_assert(check_float_struct<P::template Attribs>());
   static_assert(check_float_struct<P::template Varyings>());
   static_assert(check_float_struct<fragment_in<P>::template type>());
@@ -364,7 +439,7 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   if (pt_.size() < vertices.size() * stride) pt_.resize(vertices.size() * stride);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  vertex_stage(program, vertices.data(), src, stride);
+  vertex_stage(program, vertices, src, stride);
   const auto t1 = clock::now();
   if (trace_) {
     trace_begin(width, height, stride, vertices.size(), program_varying_decl<P>(), program_fragment_decl<P>());

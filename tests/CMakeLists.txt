@@ -17,6 +17,7 @@ add_executable(crosshatch_tests
   rasterizer/test_post.cpp
   rasterizer/test_trace.cpp
   rasterizer/test_program.cpp
+  rasterizer/test_vertex_arrays.cpp
   io/test_teapot.cpp
   io/test_gltf.cpp
   io/test_image.cpp

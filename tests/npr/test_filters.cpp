@@ -377,6 +377,32 @@ TEST(Filters, SurfaceVerticesOnThreadsAreTheSerialOnes) {
   }
 }
 
+// What render_frame draws from, the mesh's own arrays (surface_arrays), holds the vertex
+// buffer's values, bit for bit: with and without the model's colours, normals and uvs.
+TEST(Filters, SurfaceArraysAreTheVertexBuffer) {
+  Mesh m = sphere(60, 30);
+  m.colors.resize(m.positions.size());
+  for (size_t i = 0; i < m.colors.size(); ++i) m.colors[i] = glm::vec3(float(i % 7) / 7.0f, 0.5f, float(i % 3) / 3.0f);
+  m.uvs.resize(m.positions.size());
+  for (size_t i = 0; i < m.uvs.size(); ++i) m.uvs[i] = glm::vec2(float(i % 11) / 11.0f, -float(i % 5));
+  for (int variant = 0; variant < 4; ++variant) {
+    if (variant == 2) m.normals.clear();  // the +z fallback
+    if (variant == 3) m.uvs.clear();      // the 0 fallback
+    const bool own = variant % 2 == 0;
+    std::vector<SurfaceAttribs<float>> buffer;
+    surface_vertices(m, own, glm::vec3(0.2f, -0.0f, 0.4f), buffer);
+    const VertexArrays<SurfaceAttribs<float>> va = surface_arrays(m, own, glm::vec3(0.2f, -0.0f, 0.4f));
+    ASSERT_EQ(va.size(), buffer.size());
+    size_t differ = 0;
+    for (size_t v = 0; v < buffer.size(); ++v) {
+      const SurfaceAttribs<float> a = va.vertex(v);
+      differ += std::memcmp(&a, &buffer[v], sizeof(a)) != 0;
+    }
+    EXPECT_EQ(differ, 0u) << "variant " << variant;
+    EXPECT_EQ(va.from_array(8), own) << "colour from the model's array";
+  }
+}
+
 // Under an orthographic camera the silhouette of the unit sphere is its great circle: with
 // ymag 2 its radius is a quarter of the image height. Facing uses +z, not the direction to
 // a centre of projection (with the perspective rule the lines would fall inside).

@@ -1,0 +1,183 @@
+// A draw's attributes from separate arrays and constants (vertex_arrays.h) against the same
+// values in one interleaved array.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "tests/rasterizer/helpers.h"
+
+namespace xh::test {
+namespace {
+
+// Every float of every attribute reaches the image: the colour mixes them, and `sign`
+// says whether the vertex stage saw `s` as -0 (1 / s is -inf) or +0.
+struct Mix {
+  template <class T> struct Attribs {
+    tvec4<T> position;  // clip space
+    tvec3<T> normal;
+    tvec2<T> uv;
+    T s;
+  };
+  template <class T> struct Varyings {
+    tvec4<T> c;
+    T sign;
+  };
+  template <class T>
+  void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+    gl_Position = in.position;
+    out.c = tvec4<T>(in.normal.x + in.uv.x, in.normal.y * in.uv.y, in.normal.z, in.s);
+    out.sign = clamp(T(1.0f) / in.s, -1.0f, 1.0f);
+  }
+  template <class T>
+  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&, FragmentOutputs<T, 1>& out) const {
+    out.color[0] = tvec4<T>(in.c.x, in.c.y, in.c.z + in.c.w, in.sign);
+  }
+};
+using MixVertex = Mix::Attribs<float>;
+
+struct P3 {
+  float x, y, z;
+};
+struct P2 {
+  float x, y;
+};
+
+// A grid of triangles with values that differ per vertex, over several vertex chunks.
+struct Grid {
+  static constexpr int kN = 48;  // (kN + 1)^2 = 2401 vertices: three chunks of 1024
+  std::vector<glm::vec4> pos;
+  std::vector<P3> normal;
+  std::vector<P2> uv;
+  std::vector<uint32_t> idx;
+  Grid() {
+    for (int j = 0; j <= kN; ++j) {
+      for (int i = 0; i <= kN; ++i) {
+        const float x = float(i) / kN * 2.0f - 1.0f, y = float(j) / kN * 2.0f - 1.0f;
+        pos.push_back(glm::vec4(x + 0.01f * std::sin(float(7 * j)), y, 0.3f * x * y, 1.0f + 0.1f * x));
+        normal.push_back({std::sin(float(i + 3 * j)), std::cos(float(2 * i - j)), 0.25f + 0.001f * float(i * j)});
+        uv.push_back({float(i) / 7.0f, float(j) / 3.0f});
+      }
+    }
+    for (int j = 0; j < kN; ++j) {
+      for (int i = 0; i < kN; ++i) {
+        const uint32_t a = uint32_t(j * (kN + 1) + i), b = a + 1, c = a + kN + 1, d = c + 1;
+        idx.insert(idx.end(), {a, b, d, a, d, c});
+      }
+    }
+  }
+  size_t size() const { return pos.size(); }
+};
+
+TEST(VertexArrays, DrawTheBytesOfTheSameValuesInterleaved) {
+  const Grid g;
+  const float s_value = -0.0f;  // a constant's sign bit survives
+  std::vector<MixVertex> inter(g.size());
+  for (size_t v = 0; v < g.size(); ++v) {
+    inter[v].position = tvec4<float>(g.pos[v].x, g.pos[v].y, g.pos[v].z, g.pos[v].w);
+    inter[v].normal = tvec3<float>(g.normal[v].x, g.normal[v].y, g.normal[v].z);
+    inter[v].uv = tvec2<float>(g.uv[v].x, g.uv[v].y);
+    inter[v].s = s_value;
+  }
+  VertexArrays<MixVertex> va(g.size());
+  va.array(&MixVertex::position, std::span<const glm::vec4>(g.pos))
+      .array(&MixVertex::normal, std::span<const P3>(g.normal))
+      .array(&MixVertex::uv, std::span<const P2>(g.uv))
+      .constant(&MixVertex::s, s_value);
+  for (size_t v : {size_t(0), size_t(1234), g.size() - 1}) {
+    const MixVertex a = va.vertex(v);
+    EXPECT_EQ(std::memcmp(&a, &inter[v], sizeof(a)), 0) << "vertex " << v;
+  }
+  const IndexBuffer ib{IndexType::u32, g.idx.data(), g.idx.size()};
+  const int w = 150, h = 90;
+  for (ShadingPath path : {ShadingPath::simd, ShadingPath::scalar}) {
+    for (int threads : {1, 2}) {
+      Renderer r(threads);
+      r.set_shading_path(path);
+      Texture a(Format::rgba32f, w, h), b(Format::rgba32f, w, h);
+      DrawState s;
+      s.viewport = {0, 0, w, h};
+      Framebuffer fa, fb;
+      fa.color[0] = &a;
+      fb.color[0] = &b;
+      a.clear(glm::vec4(5.0f));
+      b.clear(glm::vec4(5.0f));
+      r.draw_elements(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
+      const DrawStats da = r.last_draw();
+      r.draw_elements(s, fb, Mix{}, va, Topology::triangles, ib);
+      const DrawStats db = r.last_draw();
+      EXPECT_EQ(hash(a), hash(b)) << "path " << int(path) << ", " << threads << " threads";
+      EXPECT_EQ(da.vertices_shaded, db.vertices_shaded);
+      EXPECT_EQ(da.fragments, db.fragments);
+      EXPECT_GT(db.fragments, uint64_t(w * h / 2));
+      // The vertex stage saw -0 (1 / s = -inf, clamped to -1), from both.
+      EXPECT_EQ(b.read(w / 2, h / 2).a, -1.0f);
+      // Arrays drawn by glDrawArrays too: the first 300 vertices as points.
+      a.clear(glm::vec4(5.0f));
+      b.clear(glm::vec4(5.0f));
+      r.draw_arrays(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::points, 0, 300);
+      r.draw_arrays(s, fb, Mix{}, va, Topology::points, 0, 300);
+      EXPECT_EQ(hash(a), hash(b)) << "points, path " << int(path);
+      EXPECT_GT(r.last_draw().fragments, 100u);
+    }
+  }
+}
+
+TEST(VertexArrays, TheLastBindingOfAnAttributeIsWhatItReads) {
+  std::vector<glm::vec4> pos = {glm::vec4(1, 2, 3, 4), glm::vec4(5, 6, 7, 8)};
+  std::vector<P2> uv = {{0.5f, 0.25f}, {0.75f, 1.5f}};
+  VertexArrays<MixVertex> va(2);
+  // Unbound floats are 0.
+  EXPECT_EQ(va.vertex(1).normal.y, 0.0f);
+  EXPECT_EQ(va.vertex(1).s, 0.0f);
+  va.array(&MixVertex::position, std::span<const glm::vec4>(pos)).constant(&MixVertex::uv, P2{9.0f, 8.0f});
+  EXPECT_EQ(va.vertex(1).position.z, 7.0f);
+  EXPECT_EQ(va.vertex(1).uv.x, 9.0f);
+  EXPECT_FALSE(va.from_array(4 + 3));  // uv.x: floats 0-3 position, 4-6 normal, 7-8 uv
+  va.array(&MixVertex::uv, std::span<const P2>(uv));  // enabled: the array replaces the constant
+  EXPECT_TRUE(va.from_array(7));
+  EXPECT_EQ(va.vertex(1).uv.y, 1.5f);
+  va.constant(&MixVertex::position, glm::vec4(-1.0f));  // disabled: back to a constant
+  EXPECT_EQ(va.vertex(1).position.z, -1.0f);
+  EXPECT_EQ(va.arrays(), 1);
+  EXPECT_EQ(va.vertex(0).uv.x, 0.5f);
+}
+
+// An array shorter than the vertices drawn from is refused, with what and how many.
+TEST(VertexArrays, AShortArrayIsRefused) {
+  std::vector<glm::vec4> pos(3, glm::vec4(0.0f));
+  VertexArrays<MixVertex> va(4);
+  try {
+    va.array(&MixVertex::position, std::span<const glm::vec4>(pos));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("floats 0..3 holds 3 vertices, fewer than the 4"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(va.arrays(), 0);
+}
+
+// Indices are checked against the arrays' vertex count, as against an interleaved array's.
+TEST(VertexArrays, IndicesAreCheckedAgainstTheVertexCount) {
+  std::vector<glm::vec4> pos(3, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
+  VertexArrays<MixVertex> va(3);
+  va.array(&MixVertex::position, std::span<const glm::vec4>(pos));
+  const std::vector<uint32_t> idx = {0, 1, 3};
+  const IndexBuffer ib{IndexType::u32, idx.data(), idx.size()};
+  Texture t(Format::rgba32f, 8, 8);
+  Framebuffer fb;
+  fb.color[0] = &t;
+  DrawState s;
+  s.viewport = {0, 0, 8, 8};
+  Renderer r(1);
+  try {
+    r.draw_elements(s, fb, Mix{}, va, Topology::triangles, ib);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("index 3 at position 2 is out of range for 3 vertices"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace xh::test
