@@ -169,8 +169,15 @@ struct GlRenderer::Impl {
   GlContext context;
   GLuint vao = 0, post_vao = 0, vbo = 0, ebo = 0, adjacency_ebo = 0, fbo = 0;
   std::map<std::string, GLuint> programs;
-  // The mesh as uploaded, to upload only what changed.
-  std::vector<SurfaceAttribs<float>> verts, uploaded_verts;
+  // What the uploaded vertex buffer was made of (surface_vertices' inputs), to fill and
+  // upload it again only when one of them changed.
+  struct VertexInputs {
+    std::vector<glm::vec3> positions, normals, colors;
+    std::vector<glm::vec2> uvs;
+    bool model_colors = false;
+    glm::vec3 color{0.0f};
+    bool valid = false;
+  } uploaded_from;
   std::vector<uint32_t> uploaded_indices;
   AdjacencyCache adjacency;
   // Base colour textures, held so their address is not reused while cached.
@@ -408,12 +415,29 @@ Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, in
   const Mesh& mesh = *scene.mesh;
   FrameStats st;
 
-  // The vertex and index buffers: uploaded when they change.
-  surface_vertices(mesh, chain.model_colors, chain.surface_color(), g.verts);
-  if (g.verts.size() != g.uploaded_verts.size() ||
-      std::memcmp(g.verts.data(), g.uploaded_verts.data(), g.verts.size() * sizeof(g.verts[0])) != 0) {
-    glNamedBufferData(g.vbo, GLsizeiptr(g.verts.size() * sizeof(g.verts[0])), g.verts.data(), GL_STATIC_DRAW);
-    g.uploaded_verts = g.verts;
+  // The vertex and index buffers: filled and uploaded when what they are made of changes,
+  // as a GL application uploads a static mesh once. Comparing the mesh's arrays with the
+  // last upload's (bytes, so that a -0 is a change) costs less than filling the buffer
+  // and comparing it every frame (22 MB written and 44 MB compared for the 1M-triangle
+  // torus, on this thread, inside the GL frame's time).
+  Impl::VertexInputs& up = g.uploaded_from;
+  const auto same = [](const auto& a, const auto& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+  };
+  const glm::vec3 surface_color = chain.surface_color();
+  if (!up.valid || up.model_colors != chain.model_colors || std::memcmp(&up.color, &surface_color, sizeof(up.color)) != 0 ||
+      !same(up.positions, mesh.positions) || !same(up.normals, mesh.normals) || !same(up.uvs, mesh.uvs) ||
+      !same(up.colors, mesh.colors)) {
+    std::vector<SurfaceAttribs<float>> verts;
+    surface_vertices(mesh, chain.model_colors, surface_color, verts);
+    glNamedBufferData(g.vbo, GLsizeiptr(verts.size() * sizeof(verts[0])), verts.data(), GL_STATIC_DRAW);
+    up.positions = mesh.positions;
+    up.normals = mesh.normals;
+    up.uvs = mesh.uvs;
+    up.colors = mesh.colors;
+    up.model_colors = chain.model_colors;
+    up.color = surface_color;
+    up.valid = true;
   }
   if (mesh.indices != g.uploaded_indices) {
     glNamedBufferData(g.ebo, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(), GL_STATIC_DRAW);

@@ -325,6 +325,28 @@ TEST(Gl, SameBytesFrameAfterFrame) {
   EXPECT_EQ(glr->render_frame(teapot_scene(a, 96, 64), c, 96, 64).bytes(), first.bytes());
 }
 
+// The GL path uploads the vertex buffer only when what it is made of changes: a mesh
+// changed in place (the same object) is uploaded again, and draws as a fresh copy of it.
+TEST(Gl, AMeshChangedInPlaceIsUploadedAgain) {
+  REQUIRE_GL();
+  Mesh a = make_teapot(3);
+  const Mesh other = make_torus(20, 10);
+  FilterChain c = FilterChain::parse("toon");
+  const FrameScene s = teapot_scene(a, 96, 64);
+  const Texture before = glr->render_frame(s, c, 96, 64);
+  for (glm::vec3& p : a.positions) p *= 0.7f;
+  const Texture after = glr->render_frame(s, c, 96, 64);
+  EXPECT_NE(after.bytes(), before.bytes()) << "the old vertex buffer was drawn";
+  Mesh copy = a;
+  FrameScene fresh = s;
+  fresh.mesh = &copy;
+  glr->render_frame(teapot_scene(other, 64, 64), c, 64, 64);  // another mesh between
+  EXPECT_EQ(glr->render_frame(fresh, c, 96, 64).bytes(), after.bytes());
+  // The surface colour is part of the buffer too.
+  c.set("toon.diffuse=0.9,0.2,0.1");
+  EXPECT_NE(glr->render_frame(s, c, 96, 64).bytes(), after.bytes()) << "the old colour was drawn";
+}
+
 #else
 
 TEST(Gl, Skipped) { GTEST_SKIP() << "this build has no GL path (EGL and OpenGL were not found when it was configured)"; }
