@@ -242,31 +242,6 @@ Camera gltf_camera(const GltfCamera& g, const Mesh& m) {
   return cam;
 }
 
-void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
-                      std::vector<SurfaceAttribs<float>>& out, Renderer* r) {
-  const size_t n = mesh.positions.size();
-  const bool has_normals = mesh.normals.size() == n, has_uvs = mesh.uvs.size() == n;
-  const bool colored = use_model_colors && mesh.colors.size() == n;
-  out.resize(n);
-  // In blocks on the renderer's threads: one thread filling the 1M-triangle torus's 500k
-  // vertices took 2% of its frame. A block of 4096 still splits the teapot's 5.4k.
-  constexpr size_t kBlock = 4096;
-  auto fill = [&](size_t block, int) {
-    for (size_t i = block * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
-      out[i].position = tvec3<float>(mesh.positions[i]);
-      out[i].normal = tvec3<float>(has_normals ? mesh.normals[i] : glm::vec3(0, 0, 1));
-      out[i].uv = has_uvs ? tvec2<float>(mesh.uvs[i].x, mesh.uvs[i].y) : tvec2<float>(0.0f, 0.0f);
-      out[i].color = tvec3<float>(colored ? mesh.colors[i] : constant_color);
-    }
-  };
-  const size_t blocks = (n + kBlock - 1) / kBlock;
-  if (r) {
-    r->parallel_for(blocks, fill);
-  } else {
-    for (size_t b = 0; b < blocks; ++b) fill(b, 0);
-  }
-}
-
 VertexArrays<SurfaceAttribs<float>> surface_arrays(const Mesh& mesh, bool use_model_colors,
                                                    const glm::vec3& constant_color) {
   using A = SurfaceAttribs<float>;
@@ -280,6 +255,27 @@ VertexArrays<SurfaceAttribs<float>> surface_arrays(const Mesh& mesh, bool use_mo
   if (use_model_colors && mesh.colors.size() == n) va.array(&A::color, std::span<const glm::vec3>(mesh.colors));
   else va.constant(&A::color, constant_color);
   return va;
+}
+
+void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
+                      std::vector<SurfaceAttribs<float>>& out, Renderer* r) {
+  // surface_arrays decides what each attribute is read from; this only interleaves it.
+  const VertexArrays<SurfaceAttribs<float>> va = surface_arrays(mesh, use_model_colors, constant_color);
+  const size_t n = va.size();
+  out.resize(n);
+  // In blocks on the renderer's threads where one is given: one thread filling the
+  // 1M-triangle torus's 500k vertices took 2% of its frame, when every frame filled them.
+  // A block of 4096 still splits the teapot's 5.4k.
+  constexpr size_t kBlock = 4096;
+  auto fill = [&](size_t block, int) {
+    for (size_t i = block * kBlock, e = std::min(n, i + kBlock); i < e; ++i) out[i] = va.vertex(i);
+  };
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  if (r) {
+    r->parallel_for(blocks, fill);
+  } else {
+    for (size_t b = 0; b < blocks; ++b) fill(b, 0);
+  }
 }
 
 const std::vector<uint32_t>& AdjacencyCache::get(const Mesh& m, bool* rebuilt) {

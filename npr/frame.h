@@ -161,18 +161,17 @@ class FrameCache {
   AdjacencyCache adjacency_;
 };
 
-// The vertex buffer every pass of a frame reads (attribs.h): the mesh's positions,
-// normals (+z where it has none), uvs (0 where it has none) and colours, or
-// constant_color in every vertex where it has none or use_model_colors is false. Filled on
-// r's threads where r is given.
-void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
-                      std::vector<SurfaceAttribs<float>>& out, Renderer* r = nullptr);
-
-// The same vertices as surface_vertices, as the mesh's own arrays and constants
-// (vertex_arrays.h): what render_frame draws from, without copying them. The mesh must
-// outlive the draws.
+// What every pass of a frame reads (attribs.h), as the mesh's own arrays and constants
+// (vertex_arrays.h), nothing copied: the mesh's positions, normals (+z where it has none),
+// uvs (0 where it has none) and colours, or constant_color in every vertex where it has
+// none or use_model_colors is false. The mesh must outlive the draws.
 VertexArrays<SurfaceAttribs<float>> surface_arrays(const Mesh& mesh, bool use_model_colors,
                                                    const glm::vec3& constant_color);
+
+// The same vertices interleaved, as one buffer (the GL path's upload, verify's CPU
+// stages). Filled on r's threads where r is given.
+void surface_vertices(const Mesh& mesh, bool use_model_colors, const glm::vec3& constant_color,
+                      std::vector<SurfaceAttribs<float>>& out, Renderer* r = nullptr);
 
 // Renders the frame into an RGBA8 image of w x h. The same inputs give the same bytes on
 // any thread count. With a cache, buffers are reused between frames; give the image back

@@ -221,12 +221,15 @@ struct StagedVertices {
       for (int c = 0; c < kFloats; ++c) lane[l][c] = va.current(c);
     }
   }
+  // F: the array's float count, or 0 for a count known only at run time (members of more
+  // than four floats).
   template <int F>
   XH_INLINE void copy(const typename VertexArrays<A>::Array& ar, const uint32_t* ids, int n) {
+    const size_t floats = F ? size_t(F) : static_cast<size_t>(ar.floats);
     for (int l = 0; l < 16; ++l) {
-      const float* src = ar.data + static_cast<size_t>(ids[l < n ? l : 0]) * F;
+      const float* src = ar.data + static_cast<size_t>(ids[l < n ? l : 0]) * floats;
       float* dst = lane[l] + ar.first;
-      for (int c = 0; c < F; ++c) dst[c] = src[c];
+      for (size_t c = 0; c < floats; ++c) dst[c] = src[c];
     }
   }
   XH_INLINE void stage(const VertexArrays<A>& va, const uint32_t* ids, int n) {
@@ -237,11 +240,7 @@ struct StagedVertices {
         case 2: copy<2>(ar, ids, n); break;
         case 3: copy<3>(ar, ids, n); break;
         case 4: copy<4>(ar, ids, n); break;
-        default:
-          for (int l = 0; l < 16; ++l) {
-            const float* src = ar.data + static_cast<size_t>(ids[l < n ? l : 0]) * static_cast<size_t>(ar.floats);
-            for (int c = 0; c < ar.floats; ++c) lane[l][ar.first + c] = src[c];
-          }
+        default: copy<0>(ar, ids, n);
       }
     }
   }

@@ -59,7 +59,6 @@ class VertexArrays {
     }
     unbind(first);
     arrays_[num_arrays_++] = Array{first, floats, reinterpret_cast<const float*>(values.data())};
-    for (int f = first; f < first + floats; ++f) from_array_[f] = true;
     return *this;
   }
   // glDisableVertexAttribArray + glVertexAttrib*: every vertex's member is `value`.
@@ -75,7 +74,12 @@ class VertexArrays {
   // What the vertex stage reads: the arrays, and for every float not in one, its value.
   int arrays() const { return num_arrays_; }
   const Array& array_at(int i) const { return arrays_[i]; }
-  bool from_array(int f) const { return from_array_[f]; }
+  bool from_array(int f) const {
+    for (int i = 0; i < num_arrays_; ++i) {
+      if (f >= arrays_[i].first && f < arrays_[i].first + arrays_[i].floats) return true;
+    }
+    return false;
+  }
   float current(int f) const { return current_[f]; }
 
   // Vertex v's attributes, as an interleaved array would hold them (v < size()).
@@ -102,7 +106,6 @@ class VertexArrays {
   void unbind(int first) {
     for (int i = 0; i < num_arrays_; ++i) {
       if (arrays_[i].first != first) continue;
-      for (int f = first; f < first + arrays_[i].floats; ++f) from_array_[f] = false;
       arrays_[i] = arrays_[--num_arrays_];
       return;
     }
@@ -112,7 +115,6 @@ class VertexArrays {
   Array arrays_[kFloats];
   int num_arrays_ = 0;
   float current_[kFloats];
-  bool from_array_[kFloats] = {};
 };
 
 }  // namespace xh
