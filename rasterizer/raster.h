@@ -179,10 +179,16 @@ struct QuadBatch {
     n = 0;
     covered = 0;
   }
+  // v[s] in slot s's lanes. Slot 0's value broadcast, then each other slot's merged into
+  // its lanes: one masked broadcast each with AVX-512. GCC 12 built the shuffle of
+  // {v[0], v[1], v[2], v[3]} through the stack instead (four 16-byte stores, then a
+  // 64-byte load that cannot be forwarded from them), 2% of hatching's samples on the
+  // teapot at 512x512.
   XH_INLINE simd_detail::v16i per_lane(const int (&v)[4]) const {
-    const simd_detail::v16i four = {v[0], v[1], v[2], v[3]};
     const simd_detail::v16i slot = {0, 0, 1, 1, 0, 0, 1, 1, 2, 2, 3, 3, 2, 2, 3, 3};
-    return __builtin_shuffle(four, slot);
+    simd_detail::v16i r = simd_detail::v16i{} + v[0];
+    for (int s = 1; s < 4; ++s) r = slot == s ? simd_detail::v16i{} + v[s] : r;
+    return r;
   }
   XH_INLINE vfloat fx() const {
     const simd_detail::v16i dx = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
