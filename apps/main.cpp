@@ -634,6 +634,7 @@ int compare(RenderOptions& o) {
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
   xh::FrameCache cache;
+  xh::FrameCache gl_cache;  // the GL path's read-back image, kept as the CPU path's is
   struct Row {
     std::string name;
     xh::Texture cpu, gl;
@@ -718,7 +719,10 @@ int bench(RenderOptions& o, int frames, bool json) {
   const bool cpu = o.backend != "gl", use_gl = o.backend != "cpu";
 #if CROSSHATCH_HAS_GL
   std::unique_ptr<xh::GlRenderer> gl;
-  if (use_gl) gl = make_gl(o);
+  if (use_gl) {
+    xh::steady_heap_for_benchmark();  // before the context: llvmpipe at its best in every run
+    gl = make_gl(o);
+  }
 #else
   if (use_gl) no_gl("bench --backend " + o.backend);
 #endif
@@ -729,6 +733,7 @@ int bench(RenderOptions& o, int frames, bool json) {
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
   xh::FrameCache cache;
+  xh::FrameCache gl_cache;  // the GL path's read-back image, kept as the CPU path's is
   struct Row {
     std::string name;
     Timing cpu, gl;
@@ -758,8 +763,9 @@ int bench(RenderOptions& o, int frames, bool json) {
 #if CROSSHATCH_HAS_GL
       if (gl) {
         const auto t0 = clock::now();
-        xh::Texture image = gl->render_frame(setup.scene, c, w, h);
+        xh::Texture image = gl->render_frame(setup.scene, c, w, h, nullptr, &gl_cache);
         const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+        gl_cache.recycle(std::move(image));
         if (f >= 0) row.gl.ms.push_back(ms);
       }
 #endif

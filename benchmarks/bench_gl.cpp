@@ -32,6 +32,7 @@ xh::GlRenderer* gl_for(int threads, std::string* why) {
     r.reset();
     current = threads;
     try {
+      xh::steady_heap_for_benchmark();  // llvmpipe at its best in every run (context.h)
       xh::GlContextOptions o;
       o.threads = threads;
       r = std::make_unique<xh::GlRenderer>(o);
@@ -64,18 +65,20 @@ void BM_CpuAgainstGl(benchmark::State& st) {
   xh::FilterChain chain = xh::FilterChain::parse(name);
   xh::FrameCache cache;
   cache.recycle(xh::render_frame(r, scene, chain, w, h, nullptr, &cache));  // warm: tonal art map, pool
-  gl->render_frame(scene, chain, w, h);                                      // warm: programs, buffers
+  xh::FrameCache gl_cache;  // the read-back image, kept as the CPU path's is
+  gl_cache.recycle(gl->render_frame(scene, chain, w, h, nullptr, &gl_cache));  // warm: programs, buffers
   double cpu_s = 0.0, gl_s = 0.0;
   using clock = std::chrono::steady_clock;
   for (auto _ : st) {
     const auto t0 = clock::now();
     xh::Texture image = xh::render_frame(r, scene, chain, w, h, nullptr, &cache);
     const auto t1 = clock::now();
-    xh::Texture glimage = gl->render_frame(scene, chain, w, h);
+    xh::Texture glimage = gl->render_frame(scene, chain, w, h, nullptr, &gl_cache);
     const auto t2 = clock::now();
     benchmark::DoNotOptimize(image.data());
     benchmark::DoNotOptimize(glimage.data());
     cache.recycle(std::move(image));
+    gl_cache.recycle(std::move(glimage));
     cpu_s += std::chrono::duration<double>(t1 - t0).count();
     gl_s += std::chrono::duration<double>(t2 - t1).count();
   }

@@ -13,7 +13,21 @@
 
 #include "rasterizer/error.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 namespace xh {
+
+void steady_heap_for_benchmark() {
+#ifdef __GLIBC__
+  // Setting either also turns off glibc's dynamic adjustment of both (mallopt(3)). 32 MB is
+  // the largest mmap threshold glibc accepts on 64-bit.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 namespace {
 
 std::string egl_error(const char* what) {

@@ -16,6 +16,17 @@ struct GlContextOptions {
   int threads = 0;
 };
 
+// For a benchmark of the GL path (crosshatch bench, bench_gl): fixes glibc's malloc
+// thresholds for the rest of the process, so that llvmpipe is timed at its best. llvmpipe
+// allocates its scene (bins, vertex data) afresh every frame; glibc serves such blocks by
+// mmap and returns them by munmap, or from the heap, as its dynamic thresholds happen to
+// stand, and on a 2-core VM the fresh pages fault in at some 8 us each: the 100k torus's
+// toon frame at 1080p took 24 ms or 49-58 ms from one process to the next (2,500-4,000 faults a
+// frame in the slow ones). Pinned (mmap only above 32 MB, no trimming below 1 GiB), it
+// takes 24 ms in every run. The CPU pipeline allocates nothing per frame, and its frame
+// times are the same either way. Does nothing where the C library is not glibc.
+void steady_heap_for_benchmark();
+
 class GlContext {
  public:
   // Throws xh::Error with one line saying why no context could be made.

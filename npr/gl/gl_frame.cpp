@@ -404,7 +404,8 @@ GlRenderer::GlRenderer(const GlContextOptions& options) : impl_(std::make_unique
 GlRenderer::~GlRenderer() = default;
 const GlContext& GlRenderer::context() const { return impl_->context; }
 
-Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats) {
+Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats,
+                                 FrameCache* cache) {
   Impl& g = *impl_;
   g.context.make_current();
   if (w < 1 || h < 1 || w > g.max_size || h > g.max_size) {
@@ -607,7 +608,9 @@ Texture GlRenderer::render_frame(const FrameScene& scene, FilterChain& chain, in
 
   // ---- read back ----
   if (current.w != w || current.h != h) throw Error("GL: internal: the frame ended at the wrong size");
-  Texture image(Format::rgba8, w, h);
+  // Every texel of the w x h image is overwritten; the rows and columns past it (pitch
+  // and storage padding) are never read as pixels.
+  Texture image = cache ? cache->take(Format::rgba8, w, h) : Texture(Format::rgba8, w, h);
   glNamedFramebufferTexture(g.fbo, GL_COLOR_ATTACHMENT0, current.id, 0);
   glNamedFramebufferTexture(g.fbo, GL_DEPTH_ATTACHMENT, 0, 0);
   glNamedFramebufferReadBuffer(g.fbo, GL_COLOR_ATTACHMENT0);

@@ -47,8 +47,14 @@ class GlRenderer {
 
   const GlContext& context() const;
 
-  // The frame, as render_frame (frame.h) renders it, read back into host memory.
-  Texture render_frame(const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats = nullptr);
+  // The frame, as render_frame (frame.h) renders it, read back into host memory. With a
+  // cache the image is read into a kept one of that size (give it back with
+  // cache->recycle), as a GL application reads back into the buffer it keeps: a new 1080p
+  // image each frame is 8 MB zeroed and, on a 2-core VM, as often as not its pages
+  // faulted in afresh (glibc returns such blocks to the system when freed), which bench
+  // would have counted as llvmpipe's time.
+  Texture render_frame(const FrameScene& scene, FilterChain& chain, int w, int h, FrameStats* stats = nullptr,
+                       FrameCache* cache = nullptr);
 
   // Every parameter of every filter the chain uses, as the last render_frame left it in
   // GL's programs.

@@ -325,6 +325,25 @@ TEST(Gl, SameBytesFrameAfterFrame) {
   EXPECT_EQ(glr->render_frame(teapot_scene(a, 96, 64), c, 96, 64).bytes(), first.bytes());
 }
 
+// With a cache the image is read back into a kept one (as bench does): every pixel is
+// overwritten, whatever the kept image held, and an image of another size is not reused.
+TEST(Gl, ReadsBackIntoAKeptImage) {
+  REQUIRE_GL();
+  const Mesh a = make_teapot(3);
+  FilterChain c = FilterChain::parse("toon+outlines");
+  const FrameScene s = teapot_scene(a, 96, 64);
+  const Texture fresh = glr->render_frame(s, c, 96, 64);
+  FrameCache cache;
+  Texture kept(Format::rgba8, 96, 64);
+  kept.clear(glm::vec4(0.25f, 0.5f, 0.75f, 0.0f));  // what the read-back must overwrite
+  const std::byte* storage = kept.data();
+  cache.recycle(std::move(kept));
+  cache.recycle(Texture(Format::rgba8, 64, 64));
+  const Texture image = glr->render_frame(s, c, 96, 64, nullptr, &cache);
+  EXPECT_EQ(image.data(), storage) << "the kept image was not reused";
+  EXPECT_EQ(image.bytes(), fresh.bytes());
+}
+
 // The GL path uploads the vertex buffer only when what it is made of changes: a mesh
 // changed in place (the same object) is uploaded again, and draws as a fresh copy of it.
 TEST(Gl, AMeshChangedInPlaceIsUploadedAgain) {
