@@ -247,6 +247,76 @@ struct StagedVertices {
   const A* vertices() const { return reinterpret_cast<const A*>(lane); }
 };
 
+// Runs the vertex stage on the attributes `in` of up to 16 vertices `ids` (lane l: vertex
+// ids[l]) and writes gl_Position and the varyings of the first n to the post-transform
+// buffer.
+template <class P>
+XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfloat>& in, const uint32_t* ids, int n,
+                           float* pt, int stride) {
+  using V = typename P::template Varyings<vfloat>;
+  constexpr int K = float_count<P::template Varyings>();
+  V out;
+  tvec4<vfloat> pos;
+  prog.vertex(in, out, pos);
+  const vfloat* ov = reinterpret_cast<const vfloat*>(&out);
+  for (int l = 0; l < n; ++l) {
+    float* dst = pt + static_cast<size_t>(ids[l]) * stride;
+    dst[0] = pos.x[l]; dst[1] = pos.y[l]; dst[2] = pos.z[l]; dst[3] = pos.w[l];
+    for (int k = 0; k < K; ++k) dst[4 + k] = ov[k][l];
+  }
+}
+
+// Lanes of F-float elements: out[j] lane l = src[l F + j] for the 16 elements from src,
+// read as F whole vectors and spread with two-source permutes (vpermt2ps with AVX-512),
+// instead of 16 F scalar loads and lane inserts.
+template <int F>
+XH_INLINE void deinterleave(const float* src, vfloat* out) {
+  using simd_detail::v16f;
+  using simd_detail::v16i;
+  v16f a[F];
+  for (int i = 0; i < F; ++i) std::memcpy(&a[i], src + 16 * i, sizeof(v16f));
+  if constexpr (F == 1) {
+    out[0] = vfloat(a[0]);
+  } else {
+    const v16i lane = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    for (int j = 0; j < F; ++j) {
+      const v16i idx = lane * F + j;  // 0 .. 16 F - 1; a two-source shuffle takes it mod 32
+      if constexpr (F == 2) {
+        out[j] = vfloat(__builtin_shuffle(a[0], a[1], idx));
+      } else {
+        const v16f lo = __builtin_shuffle(a[0], a[1], idx);
+        const v16f hi = F == 4 ? __builtin_shuffle(a[F - 2], a[F - 1], idx) : __builtin_shuffle(a[2], a[2], idx);
+        out[j] = vfloat(idx >= 32 ? hi : lo);
+      }
+    }
+  }
+}
+
+// The attributes of the 16 consecutive vertices v0 ... v0 + 15, as lanes: each array's
+// elements read whole (deinterleave), the constants from `konst` (one vector per float,
+// with the current value's bits in every lane). A dense mesh's vertices are nearly all
+// referenced, so nearly every group is such a run: the per-lane copies into
+// StagedVertices and then into lanes were half of the 1M-triangle torus's vertex stage.
+template <class A>
+XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst, uint32_t v0, vfloat* ia) {
+  constexpr int KA = VertexArrays<A>::kFloats;
+  for (int c = 0; c < KA; ++c) ia[c] = konst[c];
+  for (int a = 0; a < va.arrays(); ++a) {
+    const typename VertexArrays<A>::Array& ar = va.array_at(a);
+    const float* src = ar.data + static_cast<size_t>(v0) * static_cast<size_t>(ar.floats);
+    switch (ar.floats) {
+      case 1: deinterleave<1>(src, ia + ar.first); break;
+      case 2: deinterleave<2>(src, ia + ar.first); break;
+      case 3: deinterleave<3>(src, ia + ar.first); break;
+      case 4: deinterleave<4>(src, ia + ar.first); break;
+      default:
+        for (int l = 0; l < 16; ++l) {
+          for (int c = 0; c < ar.floats; ++c) ia[ar.first + c].set(l, src[l * ar.floats + c]);
+        }
+    }
+  }
+}
+
 // Runs the vertex stage on up to 16 vertices `ids` and writes gl_Position and the
 // varyings to the post-transform buffer. Lane l's attributes are verts[in[l]] (in = ids
 // for an interleaved array; 0 ... 15 for StagedVertices).
@@ -254,7 +324,6 @@ template <class P, bool Scalar>
 XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const uint32_t* in_ids,
                               const uint32_t* ids, int n, float* pt, int stride) {
   using A = typename P::template Attribs<vfloat>;
-  using V = typename P::template Varyings<vfloat>;
   using Vs = typename P::template Varyings<float>;
   constexpr int KA = float_count<P::template Attribs>();
   constexpr int K = float_count<P::template Varyings>();
@@ -277,15 +346,7 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
         for (int c = 0; c < KA; ++c) ia[c].set(l, src[c]);
       }
     }
-    V out;
-    tvec4<vfloat> pos;
-    prog.vertex(in, out, pos);
-    const vfloat* ov = reinterpret_cast<const vfloat*>(&out);
-    for (int l = 0; l < n; ++l) {
-      float* dst = pt + static_cast<size_t>(ids[l]) * stride;
-      dst[0] = pos.x[l]; dst[1] = pos.y[l]; dst[2] = pos.z[l]; dst[3] = pos.w[l];
-      for (int k = 0; k < K; ++k) dst[4 + k] = ov[k][l];
-    }
+    shade_lanes<P>(prog, in, ids, n, pt, stride);
   }
 }
 
@@ -302,13 +363,23 @@ XH_INLINE void shade_group(const P& prog, const VertexArrays<attribs_t<P>>& va, 
   shade_vertices<P, Scalar>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride);
 }
 
-// One chunk of the vertex id range [b, e): the referenced ids, 16 at a time.
-template <class P, bool Scalar, class Src>
+// One chunk of the vertex id range [b, e): the referenced ids, 16 at a time. `Wide`: the
+// AVX-512 copy, where a group of 16 consecutive vertices from VertexArrays is read with
+// whole-vector loads (consecutive_lanes); the same lane values, so the same bits.
+template <class P, bool Scalar, bool Wide, class Src>
 XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
                                      const uint8_t* referenced, size_t b, size_t e, float* pt,
                                      int stride) {
-  [[maybe_unused]] StagedVertices<attribs_t<P>> stage;  // VertexArrays only
-  if constexpr (std::is_same_v<Src, VertexArrays<attribs_t<P>>>) stage.first(verts);
+  using A = attribs_t<P>;
+  constexpr bool kRuns = Wide && !Scalar && std::is_same_v<Src, VertexArrays<A>>;
+  [[maybe_unused]] StagedVertices<A> stage;  // VertexArrays only
+  [[maybe_unused]] vfloat konst[kRuns ? VertexArrays<A>::kFloats : 1];
+  if constexpr (std::is_same_v<Src, VertexArrays<A>>) stage.first(verts);
+  if constexpr (kRuns) {
+    for (int c = 0; c < VertexArrays<A>::kFloats; ++c) {
+      for (int l = 0; l < 16; ++l) konst[c].set(l, verts.current(c));  // the bits as they are (no +0)
+    }
+  }
   uint32_t ids[16];
   int n = 0;
   uint64_t shaded = 0;
@@ -316,6 +387,16 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
     if (referenced && !referenced[v]) continue;
     ids[n++] = static_cast<uint32_t>(v);
     if (n == 16) {
+      if constexpr (kRuns) {
+        if (ids[15] - ids[0] == 15) {  // ascending ids: 16 consecutive vertices
+          typename P::template Attribs<vfloat> in;
+          consecutive_lanes(verts, konst, ids[0], reinterpret_cast<vfloat*>(&in));
+          shade_lanes<P>(prog, in, ids, 16, pt, stride);
+          shaded += n;
+          n = 0;
+          continue;
+        }
+      }
       shade_group<P, Scalar>(prog, verts, stage, ids, n, pt, stride);
       shaded += n;
       n = 0;
@@ -328,13 +409,13 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
 template <class P, bool Scalar, class Src>
 XH_FLATTEN uint64_t vertex_chunk_generic(const P& prog, const Src& verts, const uint8_t* referenced, size_t b,
                                          size_t e, float* pt, int stride) {
-  return vertex_chunk_body<P, Scalar, Src>(prog, verts, referenced, b, e, pt, stride);
+  return vertex_chunk_body<P, Scalar, false, Src>(prog, verts, referenced, b, e, pt, stride);
 }
 template <class P, bool Scalar, class Src>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN uint64_t
 vertex_chunk_avx512(const P& prog, const Src& verts, const uint8_t* referenced, size_t b, size_t e, float* pt,
                     int stride) {
-  return vertex_chunk_body<P, Scalar, Src>(prog, verts, referenced, b, e, pt, stride);
+  return vertex_chunk_body<P, Scalar, true, Src>(prog, verts, referenced, b, e, pt, stride);
 }
 
 }  // namespace vertex_detail

@@ -2,6 +2,7 @@
 // values in one interleaved array.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -120,6 +121,72 @@ TEST(VertexArrays, DrawTheBytesOfTheSameValuesInterleaved) {
       EXPECT_EQ(hash(a), hash(b)) << "points, path " << int(path);
       EXPECT_GT(r.last_draw().fragments, 100u);
     }
+  }
+}
+
+// The vertex stage reads 16 consecutive vertices from the arrays with whole-vector loads
+// (consecutive_lanes, with AVX-512) and other groups lane by lane: an array of one float
+// too, and an index buffer that leaves vertices out (so some groups have gaps, and others
+// are runs that start at any vertex), give the interleaved array's bytes.
+TEST(VertexArrays, RunsAndGapsDrawTheBytesOfTheSameValuesInterleaved) {
+  const Grid g;
+  std::vector<float> sv(g.size());
+  for (size_t v = 0; v < g.size(); ++v) sv[v] = v % 3 == 0 ? -0.0f : 0.5f + 0.001f * float(v);
+  std::vector<MixVertex> inter(g.size());
+  for (size_t v = 0; v < g.size(); ++v) {
+    inter[v].position = tvec4<float>(g.pos[v].x, g.pos[v].y, g.pos[v].z, g.pos[v].w);
+    inter[v].normal = tvec3<float>(g.normal[v].x, g.normal[v].y, g.normal[v].z);
+    inter[v].uv = tvec2<float>(g.uv[v].x, g.uv[v].y);
+    inter[v].s = sv[v];
+  }
+  VertexArrays<MixVertex> va(g.size());
+  va.array(&MixVertex::position, std::span<const glm::vec4>(g.pos))
+      .array(&MixVertex::normal, std::span<const P3>(g.normal))
+      .array(&MixVertex::uv, std::span<const P2>(g.uv))
+      .array(&MixVertex::s, std::span<const float>(sv));
+  // Two of every five rows of quads left out: the row of 49 vertices between them is
+  // unreferenced, so the runs after it start at vertices that are not multiples of 16.
+  std::vector<uint32_t> idx;
+  for (size_t q = 0; q < g.idx.size() / 6; ++q) {
+    const size_t row = q / Grid::kN;
+    if (row % 5 == 1 || row % 5 == 2) continue;
+    idx.insert(idx.end(), g.idx.begin() + std::ptrdiff_t(6 * q), g.idx.begin() + std::ptrdiff_t(6 * q + 6));
+  }
+  std::vector<bool> used(g.size(), false);
+  for (uint32_t i : idx) used[i] = true;
+  const uint64_t referenced = uint64_t(std::count(used.begin(), used.end(), true));
+  EXPECT_EQ(referenced, g.size() - 11 * (Grid::kN + 1));  // rows 2, 7, ..., 47 and the top row
+  const IndexBuffer ib{IndexType::u32, idx.data(), idx.size()};
+  const int w = 150, h = 90;
+  for (int threads : {1, 2}) {
+    Renderer r(threads);
+    Texture a(Format::rgba32f, w, h), b(Format::rgba32f, w, h);
+    DrawState s;
+    s.viewport = {0, 0, w, h};
+    Framebuffer fa, fb;
+    fa.color[0] = &a;
+    fb.color[0] = &b;
+    a.clear(glm::vec4(5.0f));
+    b.clear(glm::vec4(5.0f));
+    r.draw_elements(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
+    const DrawStats da = r.last_draw();
+    r.draw_elements(s, fb, Mix{}, va, Topology::triangles, ib);
+    const DrawStats db = r.last_draw();
+    EXPECT_EQ(hash(a), hash(b)) << threads << " threads";
+    EXPECT_EQ(da.vertices_shaded, db.vertices_shaded);
+    EXPECT_EQ(db.vertices_shaded, referenced);
+    EXPECT_GT(db.fragments, uint64_t(w * h / 3));
+    // The arrays' -0s reached the vertex stage as -0 (1 / s = -inf, clamped to -1: some
+    // pixels' interpolated sign is negative), their other values as positive (+1).
+    bool neg = false, pos = false;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const float sign = b.read(x, y).a;
+        neg = neg || sign < 0.0f;
+        pos = pos || (sign > 0.0f && sign <= 1.0f);
+      }
+    }
+    EXPECT_TRUE(neg && pos);
   }
 }
 
