@@ -413,10 +413,10 @@ XH_INLINE void project_vertices_body(const float* pt, size_t begin, size_t end, 
     const unsigned code = finite4(v) ? outcode(c, sp) : kNonFinite;
     // Inside every plane yet w = 0 is the eye point itself: not projectable.
     if (code == 0 && !(c.w > 0.0)) {
-      win[i] = WinVertex{0, 0, kNonFinite};
+      win[i] = WinVertex{0, 0, kNonFinite, 0};
       continue;
     }
-    win[i] = code ? WinVertex{0, 0, code} : project(c, sp);
+    win[i] = code ? WinVertex{0, 0, code, 0} : project(c, sp);
   }
 }
 XH_FLATTEN void project_vertices_generic(const float* pt, size_t begin, size_t end, const SetupParams& sp,
@@ -480,7 +480,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
     std::memcpy(oc, &code, sizeof(oc));
     for (int l = 0; l < 8; ++l) {
       const uint32_t cl = static_cast<uint32_t>(oc[l]);
-      win[i + l] = cl ? WinVertex{0, 0, cl} : WinVertex{ox[l], oy[l], 0};
+      win[i + l] = cl ? WinVertex{0, 0, cl, 0} : WinVertex{ox[l], oy[l], 0, 0};
     }
   }
   project_vertices_body(pt, i, end, sp, win);
@@ -630,24 +630,48 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   typedef uint32_t v16u __attribute__((vector_size(64)));
   typedef int32_t v8i __attribute__((vector_size(32)));
   const uint32_t all = g.n >= kSetupGroup ? 0xFFFFu : (1u << g.n) - 1u;
-  // The corners' window positions and outcodes, copied lane by lane: AVX-512 gathers of
-  // the same took 6 ns each on the Zen 5 machines we measure on, nine per group.
-  alignas(64) int32_t cx[3][kSetupGroup], cy[3][kSetupGroup], cc[3][kSetupGroup];
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < kSetupGroup; ++i) {
-      const WinVertex& v = win[g.r[k][i < g.n ? i : 0]];
-      cx[k][i] = v.X;
-      cy[k][i] = v.Y;
-      cc[k][i] = static_cast<int32_t>(v.outcode);
-    }
-  }
+  // The corners' window positions and outcodes: each corner's record (X, Y, outcode,
+  // unused) one 16-byte load, four of them to a register (corner 4b + m of the group in
+  // 128-bit block b of register m), then a 4x4 transpose within the blocks gives X, Y and
+  // the outcode of corners 0 ... 15 in lane order. AVX-512 gathers of the same took 6 ns
+  // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
+  // through the stack (144 loads and stores, then reloads that the stores cannot forward
+  // to) was 40% of the triage on the 1M-triangle torus at 512x512.
+  // (Vector-extension shuffles, not the intrinsics: GCC 12's unpack intrinsics draw
+  // -Wuninitialized from inside its header.)
+  typedef int32_t v4i __attribute__((vector_size(16)));
   v16i X[3], Y[3], code = {};
   for (int k = 0; k < 3; ++k) {
-    std::memcpy(&X[k], cx[k], sizeof(X[k]));
-    std::memcpy(&Y[k], cy[k], sizeof(Y[k]));
-    v16i c;
-    std::memcpy(&c, cc[k], sizeof(c));
-    code |= c;
+    v16i r[4];
+    for (int m = 0; m < 4; ++m) {
+      v4i q[4];
+      for (int b = 0; b < 4; ++b) {
+        const int i = 4 * b + m;
+        std::memcpy(&q[b], &win[g.r[k][i < g.n ? i : 0]], sizeof(v4i));
+      }
+      const v8i lo = __builtin_shufflevector(q[0], q[1], 0, 1, 2, 3, 4, 5, 6, 7);
+      const v8i hi = __builtin_shufflevector(q[2], q[3], 0, 1, 2, 3, 4, 5, 6, 7);
+      r[m] = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    }
+    // Within each block: a0 b0 a1 b1 (unpacklo_epi32) and a2 b2 a3 b3 (unpackhi_epi32).
+    const auto lo32 = [](v16i a, v16i b) {
+      return __builtin_shufflevector(a, b, 0, 16, 1, 17, 4, 20, 5, 21, 8, 24, 9, 25, 12, 28, 13, 29);
+    };
+    const auto hi32 = [](v16i a, v16i b) {
+      return __builtin_shufflevector(a, b, 2, 18, 3, 19, 6, 22, 7, 23, 10, 26, 11, 27, 14, 30, 15, 31);
+    };
+    // Within each block: a's and b's low 64-bit halves (unpacklo_epi64), or high ones.
+    const auto lo64 = [](v16i a, v16i b) {
+      return __builtin_shufflevector(a, b, 0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29);
+    };
+    const auto hi64 = [](v16i a, v16i b) {
+      return __builtin_shufflevector(a, b, 2, 3, 18, 19, 6, 7, 22, 23, 10, 11, 26, 27, 14, 15, 30, 31);
+    };
+    const v16i t0 = lo32(r[0], r[1]), t1 = hi32(r[0], r[1]);  // x0 x1 y0 y1, c0 c1 u0 u1
+    const v16i t2 = lo32(r[2], r[3]), t3 = hi32(r[2], r[3]);  // x2 x3 y2 y3, c2 c3 u2 u3
+    X[k] = lo64(t0, t2);
+    Y[k] = hi64(t0, t2);
+    code |= lo64(t1, t3);
   }
   const uint32_t inside = all & bits(code == 0);
   // Twice the signed area, as setup_piece computes it in 64-bit integers: each product
