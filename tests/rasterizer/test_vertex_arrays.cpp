@@ -68,18 +68,42 @@ struct Grid {
     }
   }
   size_t size() const { return pos.size(); }
+  // The same values as one interleaved array, with s[v] as vertex v's s.
+  std::vector<MixVertex> interleaved(const std::vector<float>& s) const {
+    std::vector<MixVertex> out(size());
+    for (size_t v = 0; v < size(); ++v) {
+      out[v].position = tvec4<float>(pos[v].x, pos[v].y, pos[v].z, pos[v].w);
+      out[v].normal = tvec3<float>(normal[v].x, normal[v].y, normal[v].z);
+      out[v].uv = tvec2<float>(uv[v].x, uv[v].y);
+      out[v].s = s[v];
+    }
+    return out;
+  }
+};
+
+// Two targets of one size, cleared alike: the interleaved array's draw goes to a, the
+// arrays' to b.
+struct Targets {
+  static constexpr int w = 150, h = 90;
+  Texture a{Format::rgba32f, w, h}, b{Format::rgba32f, w, h};
+  Framebuffer fa, fb;
+  DrawState s;
+  Targets() {
+    s.viewport = {0, 0, w, h};
+    fa.color[0] = &a;
+    fb.color[0] = &b;
+    clear();
+  }
+  void clear() {
+    a.clear(glm::vec4(5.0f));
+    b.clear(glm::vec4(5.0f));
+  }
 };
 
 TEST(VertexArrays, DrawTheBytesOfTheSameValuesInterleaved) {
   const Grid g;
   const float s_value = -0.0f;  // a constant's sign bit survives
-  std::vector<MixVertex> inter(g.size());
-  for (size_t v = 0; v < g.size(); ++v) {
-    inter[v].position = tvec4<float>(g.pos[v].x, g.pos[v].y, g.pos[v].z, g.pos[v].w);
-    inter[v].normal = tvec3<float>(g.normal[v].x, g.normal[v].y, g.normal[v].z);
-    inter[v].uv = tvec2<float>(g.uv[v].x, g.uv[v].y);
-    inter[v].s = s_value;
-  }
+  const std::vector<MixVertex> inter = g.interleaved(std::vector<float>(g.size(), s_value));
   VertexArrays<MixVertex> va(g.size());
   va.array(&MixVertex::position, std::span<const glm::vec4>(g.pos))
       .array(&MixVertex::normal, std::span<const P3>(g.normal))
@@ -90,19 +114,15 @@ TEST(VertexArrays, DrawTheBytesOfTheSameValuesInterleaved) {
     EXPECT_EQ(std::memcmp(&a, &inter[v], sizeof(a)), 0) << "vertex " << v;
   }
   const IndexBuffer ib{IndexType::u32, g.idx.data(), g.idx.size()};
-  const int w = 150, h = 90;
+  const int w = Targets::w, h = Targets::h;
   for (ShadingPath path : {ShadingPath::simd, ShadingPath::scalar}) {
     for (int threads : {1, 2}) {
       Renderer r(threads);
       r.set_shading_path(path);
-      Texture a(Format::rgba32f, w, h), b(Format::rgba32f, w, h);
-      DrawState s;
-      s.viewport = {0, 0, w, h};
-      Framebuffer fa, fb;
-      fa.color[0] = &a;
-      fb.color[0] = &b;
-      a.clear(glm::vec4(5.0f));
-      b.clear(glm::vec4(5.0f));
+      Targets t;
+      const Texture &a = t.a, &b = t.b;
+      const DrawState& s = t.s;
+      Framebuffer &fa = t.fa, &fb = t.fb;
       r.draw_elements(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
       const DrawStats da = r.last_draw();
       r.draw_elements(s, fb, Mix{}, va, Topology::triangles, ib);
@@ -114,8 +134,7 @@ TEST(VertexArrays, DrawTheBytesOfTheSameValuesInterleaved) {
       // The vertex stage saw -0 (1 / s = -inf, clamped to -1), from both.
       EXPECT_EQ(b.read(w / 2, h / 2).a, -1.0f);
       // Arrays drawn by glDrawArrays too: the first 300 vertices as points.
-      a.clear(glm::vec4(5.0f));
-      b.clear(glm::vec4(5.0f));
+      t.clear();
       r.draw_arrays(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::points, 0, 300);
       r.draw_arrays(s, fb, Mix{}, va, Topology::points, 0, 300);
       EXPECT_EQ(hash(a), hash(b)) << "points, path " << int(path);
@@ -132,13 +151,7 @@ TEST(VertexArrays, RunsAndGapsDrawTheBytesOfTheSameValuesInterleaved) {
   const Grid g;
   std::vector<float> sv(g.size());
   for (size_t v = 0; v < g.size(); ++v) sv[v] = v % 3 == 0 ? -0.0f : 0.5f + 0.001f * float(v);
-  std::vector<MixVertex> inter(g.size());
-  for (size_t v = 0; v < g.size(); ++v) {
-    inter[v].position = tvec4<float>(g.pos[v].x, g.pos[v].y, g.pos[v].z, g.pos[v].w);
-    inter[v].normal = tvec3<float>(g.normal[v].x, g.normal[v].y, g.normal[v].z);
-    inter[v].uv = tvec2<float>(g.uv[v].x, g.uv[v].y);
-    inter[v].s = sv[v];
-  }
+  const std::vector<MixVertex> inter = g.interleaved(sv);
   VertexArrays<MixVertex> va(g.size());
   va.array(&MixVertex::position, std::span<const glm::vec4>(g.pos))
       .array(&MixVertex::normal, std::span<const P3>(g.normal))
@@ -157,22 +170,16 @@ TEST(VertexArrays, RunsAndGapsDrawTheBytesOfTheSameValuesInterleaved) {
   const uint64_t referenced = uint64_t(std::count(used.begin(), used.end(), true));
   EXPECT_EQ(referenced, g.size() - 11 * (Grid::kN + 1));  // rows 2, 7, ..., 47 and the top row
   const IndexBuffer ib{IndexType::u32, idx.data(), idx.size()};
-  const int w = 150, h = 90;
+  const int w = Targets::w, h = Targets::h;
   for (int threads : {1, 2}) {
     Renderer r(threads);
-    Texture a(Format::rgba32f, w, h), b(Format::rgba32f, w, h);
-    DrawState s;
-    s.viewport = {0, 0, w, h};
-    Framebuffer fa, fb;
-    fa.color[0] = &a;
-    fb.color[0] = &b;
-    a.clear(glm::vec4(5.0f));
-    b.clear(glm::vec4(5.0f));
-    r.draw_elements(s, fa, Mix{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
+    Targets t;
+    const Texture& b = t.b;
+    r.draw_elements(t.s, t.fa, Mix{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
     const DrawStats da = r.last_draw();
-    r.draw_elements(s, fb, Mix{}, va, Topology::triangles, ib);
+    r.draw_elements(t.s, t.fb, Mix{}, va, Topology::triangles, ib);
     const DrawStats db = r.last_draw();
-    EXPECT_EQ(hash(a), hash(b)) << threads << " threads";
+    EXPECT_EQ(hash(t.a), hash(b)) << threads << " threads";
     EXPECT_EQ(da.vertices_shaded, db.vertices_shaded);
     EXPECT_EQ(db.vertices_shaded, referenced);
     EXPECT_GT(db.fragments, uint64_t(w * h / 3));
