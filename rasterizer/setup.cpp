@@ -88,6 +88,7 @@ inline WinVertex project(const Clip& v, const SetupParams& sp) {
   r.X = static_cast<int32_t>(std::clamp(std::floor(xw * kSubpixels + 0.5), -lim, lim));
   r.Y = static_cast<int32_t>(std::clamp(std::floor(yw * kSubpixels + 0.5), -lim, lim));
   r.outcode = 0;
+  r.unused = 0;
   return r;
 }
 
@@ -447,17 +448,37 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
   const size_t stride = static_cast<size_t>(sp.stride);
   const double sx = sp.vp_w * 0.5, sy = sp.vp_h * 0.5;
   size_t i = begin;
+  typedef float v4f __attribute__((vector_size(16)));
+  typedef int32_t v4i __attribute__((vector_size(16)));
+  // A 4x4 transpose within each 128-bit half of r[0 .. 3] (the unpack lo/hi of 32-bit,
+  // then of 64-bit halves): element e of half h of r[m] goes to element m of half h of
+  // the result's vector e.
+  const auto transpose = [](auto (&r)[4]) {
+    const auto t0 = __builtin_shufflevector(r[0], r[1], 0, 8, 1, 9, 4, 12, 5, 13);
+    const auto t1 = __builtin_shufflevector(r[0], r[1], 2, 10, 3, 11, 6, 14, 7, 15);
+    const auto t2 = __builtin_shufflevector(r[2], r[3], 0, 8, 1, 9, 4, 12, 5, 13);
+    const auto t3 = __builtin_shufflevector(r[2], r[3], 2, 10, 3, 11, 6, 14, 7, 15);
+    r[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+    r[1] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+    r[2] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+    r[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+  };
   for (; i + 8 <= end; i += 8) {
-    alignas(32) float c[4][8];
-    for (int l = 0; l < 8; ++l) {
-      const float* v = pt + (i + l) * stride;
-      for (int k = 0; k < 4; ++k) c[k][l] = v[k];
-    }
+    // Each vertex's clip position (x, y, z, w) one 16-byte load; vertex m and 4 + m in the
+    // halves of f[m], transposed into f[k] = component k of vertices 0 ... 7. Copied lane by
+    // lane through the stack before (32 loads and stores, then reloads the stores could not
+    // forward to): 6% of the 1M-triangle torus's frame at 512x512 on one thread.
     v8f f[4];
+    for (int m = 0; m < 4; ++m) {
+      v4f a, b;
+      std::memcpy(&a, pt + (i + m) * stride, sizeof(a));
+      std::memcpy(&b, pt + (i + 4 + m) * stride, sizeof(b));
+      f[m] = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
+    }
+    transpose(f);
     v8d d[4];
     v8l finite = v8l{} - 1;
     for (int k = 0; k < 4; ++k) {
-      std::memcpy(&f[k], c[k], sizeof(f[k]));
       finite &= __builtin_convertvector((f[k] - f[k]) == 0.0f, v8l);
       d[k] = __builtin_convertvector(f[k], v8d);
     }
@@ -470,17 +491,19 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
     code = (code == 0) & !(w > 0.0) ? v8l{} + int64_t(kNonFinite) : code;
     const v8d xw = sp.vp_x + (x / w + 1.0) * sx, yw = sp.vp_y + (y / w + 1.0) * sy;
     const v8d X = snap_lanes(xw), Y = snap_lanes(yw);
-    alignas(32) int32_t ox[8], oy[8];
-    alignas(64) int64_t oc[8];
     // Lanes that are not projected (an outcode) hold any value here: 0 below.
     const v8i xi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(X)));
     const v8i yi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(Y)));
-    std::memcpy(ox, &xi, sizeof(ox));
-    std::memcpy(oy, &yi, sizeof(oy));
-    std::memcpy(oc, &code, sizeof(oc));
-    for (int l = 0; l < 8; ++l) {
-      const uint32_t cl = static_cast<uint32_t>(oc[l]);
-      win[i + l] = cl ? WinVertex{0, 0, cl, 0} : WinVertex{ox[l], oy[l], 0, 0};
+    const v8i ci = __builtin_convertvector(code, v8i);  // outcodes fit 32 bits
+    const v8i projected = ci == 0;
+    // The records (X, Y, outcode, 0) of vertices m and 4 + m in the halves of o[m], then
+    // one 16-byte store each: what `cl ? {0, 0, cl} : {X, Y, 0}` wrote lane by lane.
+    v8i o[4] = {projected & xi, projected & yi, ci, v8i{}};
+    transpose(o);
+    for (int m = 0; m < 4; ++m) {
+      const v4i a = __builtin_shufflevector(o[m], o[m], 0, 1, 2, 3), b = __builtin_shufflevector(o[m], o[m], 4, 5, 6, 7);
+      std::memcpy(&win[i + m], &a, sizeof(a));
+      std::memcpy(&win[i + 4 + m], &b, sizeof(b));
     }
   }
   project_vertices_body(pt, i, end, sp, win);

@@ -184,7 +184,7 @@ struct WinVertex {
   uint32_t outcode;  // bit p: outside clip plane p; kNonFinite: a coordinate is NaN or inf
   // Pads the record to 16 bytes, so that the triage reads each vertex as one 16-byte load
   // and transposes sixteen of them in registers (setup.cpp triage_avx512).
-  uint32_t unused = 0;
+  uint32_t unused;  // 0
 };
 static_assert(sizeof(WinVertex) == 16);
 inline constexpr uint32_t kNonFinite = 1u << 31;
