@@ -634,7 +634,6 @@ int compare(RenderOptions& o) {
   xh::Renderer renderer(o.threads);
   if (o.path == "scalar") renderer.set_shading_path(xh::ShadingPath::scalar);
   xh::FrameCache cache;
-  xh::FrameCache gl_cache;  // the GL path's read-back image, kept as the CPU path's is
   struct Row {
     std::string name;
     xh::Texture cpu, gl;

@@ -284,8 +284,8 @@ XH_INLINE void deinterleave(const float* src, vfloat* out) {
       if constexpr (F == 2) {
         out[j] = vfloat(__builtin_shuffle(a[0], a[1], idx));
       } else {
-        const v16f lo = __builtin_shuffle(a[0], a[1], idx);
-        const v16f hi = F == 4 ? __builtin_shuffle(a[F - 2], a[F - 1], idx) : __builtin_shuffle(a[2], a[2], idx);
+        // Elements 32 and on from a[2] (and a[3] where F = 4), at the index mod 32.
+        const v16f lo = __builtin_shuffle(a[0], a[1], idx), hi = __builtin_shuffle(a[2], a[F - 1], idx);
         out[j] = vfloat(idx >= 32 ? hi : lo);
       }
     }

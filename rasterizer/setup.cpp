@@ -424,6 +424,48 @@ XH_FLATTEN void project_vertices_generic(const float* pt, size_t begin, size_t e
                                          WinVertex* win) {
   project_vertices_body(pt, begin, end, sp, win);
 }
+// A 4x4 transpose within each 128-bit block of r[0 .. 3] (vectors of 8 or 16 lanes of 32
+// bits): element e of block b of r[m] becomes element m of block b of r[e]. The unpacks of
+// 32-bit lanes, then of 64-bit halves (as vector-extension shuffles: GCC 12's unpack
+// intrinsics draw -Wuninitialized from inside its header). It turns four records of four
+// 32-bit fields per block into four vectors of one field each, and back: the projection's
+// clip positions and WinVertex records, the triage's corners.
+template <int N>
+struct Transpose4Masks {
+  // Lane i, at position p of the block that starts at lane q, takes from a (indices below
+  // N) or b:
+  //   lo32: a[q], b[q], a[q + 1], b[q + 1]   hi32: the same from q + 2
+  //   lo64: a[q], a[q + 1], b[q], b[q + 1]   hi64: the same from q + 2
+  int32_t lo32[N] = {}, hi32[N] = {}, lo64[N] = {}, hi64[N] = {};
+  constexpr Transpose4Masks() {
+    for (int i = 0; i < N; ++i) {
+      const int q = i & ~3, p = i & 3;
+      lo32[i] = (p & 1) * N + q + (p >> 1);
+      hi32[i] = lo32[i] + 2;
+      lo64[i] = (p >> 1) * N + q + (p & 1);
+      hi64[i] = lo64[i] + 2;
+    }
+  }
+};
+template <class V>
+XH_INLINE void transpose4_blocks(V (&r)[4]) {
+  constexpr int N = static_cast<int>(sizeof(V) / 4);
+  static_assert(N == 8 || N == 16);
+  typedef int32_t I __attribute__((vector_size(sizeof(V))));
+  static constexpr Transpose4Masks<N> kMasks{};
+  I lo32, hi32, lo64, hi64;
+  std::memcpy(&lo32, kMasks.lo32, sizeof(I));
+  std::memcpy(&hi32, kMasks.hi32, sizeof(I));
+  std::memcpy(&lo64, kMasks.lo64, sizeof(I));
+  std::memcpy(&hi64, kMasks.hi64, sizeof(I));
+  const V t0 = __builtin_shuffle(r[0], r[1], lo32), t1 = __builtin_shuffle(r[0], r[1], hi32);
+  const V t2 = __builtin_shuffle(r[2], r[3], lo32), t3 = __builtin_shuffle(r[2], r[3], hi32);
+  r[0] = __builtin_shuffle(t0, t2, lo64);
+  r[1] = __builtin_shuffle(t0, t2, hi64);
+  r[2] = __builtin_shuffle(t1, t3, lo64);
+  r[3] = __builtin_shuffle(t1, t3, hi64);
+}
+
 // project's std::clamp(std::floor(t * kSubpixels + 0.5), -lim, lim), in lanes.
 __attribute__((target("avx512f,avx512dq,avx512vl"))) inline v8d snap_lanes(v8d t) {
   constexpr double lim = double(kGuardBand) * kSubpixels;
@@ -450,19 +492,6 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
   size_t i = begin;
   typedef float v4f __attribute__((vector_size(16)));
   typedef int32_t v4i __attribute__((vector_size(16)));
-  // A 4x4 transpose within each 128-bit half of r[0 .. 3] (the unpack lo/hi of 32-bit,
-  // then of 64-bit halves): element e of half h of r[m] goes to element m of half h of
-  // the result's vector e.
-  const auto transpose = [](auto (&r)[4]) {
-    const auto t0 = __builtin_shufflevector(r[0], r[1], 0, 8, 1, 9, 4, 12, 5, 13);
-    const auto t1 = __builtin_shufflevector(r[0], r[1], 2, 10, 3, 11, 6, 14, 7, 15);
-    const auto t2 = __builtin_shufflevector(r[2], r[3], 0, 8, 1, 9, 4, 12, 5, 13);
-    const auto t3 = __builtin_shufflevector(r[2], r[3], 2, 10, 3, 11, 6, 14, 7, 15);
-    r[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
-    r[1] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
-    r[2] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
-    r[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
-  };
   for (; i + 8 <= end; i += 8) {
     // Each vertex's clip position (x, y, z, w) one 16-byte load; vertex m and 4 + m in the
     // halves of f[m], transposed into f[k] = component k of vertices 0 ... 7. Copied lane by
@@ -475,7 +504,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
       std::memcpy(&b, pt + (i + 4 + m) * stride, sizeof(b));
       f[m] = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
     }
-    transpose(f);
+    transpose4_blocks(f);
     v8d d[4];
     v8l finite = v8l{} - 1;
     for (int k = 0; k < 4; ++k) {
@@ -499,7 +528,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
     // The records (X, Y, outcode, 0) of vertices m and 4 + m in the halves of o[m], then
     // one 16-byte store each: what `cl ? {0, 0, cl} : {X, Y, 0}` wrote lane by lane.
     v8i o[4] = {projected & xi, projected & yi, ci, v8i{}};
-    transpose(o);
+    transpose4_blocks(o);
     for (int m = 0; m < 4; ++m) {
       const v4i a = __builtin_shufflevector(o[m], o[m], 0, 1, 2, 3), b = __builtin_shufflevector(o[m], o[m], 4, 5, 6, 7);
       std::memcpy(&win[i + m], &a, sizeof(a));
@@ -660,8 +689,6 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
   // through the stack (144 loads and stores, then reloads that the stores cannot forward
   // to) was 40% of the triage on the 1M-triangle torus at 512x512.
-  // (Vector-extension shuffles, not the intrinsics: GCC 12's unpack intrinsics draw
-  // -Wuninitialized from inside its header.)
   typedef int32_t v4i __attribute__((vector_size(16)));
   v16i X[3], Y[3], code = {};
   for (int k = 0; k < 3; ++k) {
@@ -676,25 +703,10 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
       const v8i hi = __builtin_shufflevector(q[2], q[3], 0, 1, 2, 3, 4, 5, 6, 7);
       r[m] = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     }
-    // Within each block: a0 b0 a1 b1 (unpacklo_epi32) and a2 b2 a3 b3 (unpackhi_epi32).
-    const auto lo32 = [](v16i a, v16i b) {
-      return __builtin_shufflevector(a, b, 0, 16, 1, 17, 4, 20, 5, 21, 8, 24, 9, 25, 12, 28, 13, 29);
-    };
-    const auto hi32 = [](v16i a, v16i b) {
-      return __builtin_shufflevector(a, b, 2, 18, 3, 19, 6, 22, 7, 23, 10, 26, 11, 27, 14, 30, 15, 31);
-    };
-    // Within each block: a's and b's low 64-bit halves (unpacklo_epi64), or high ones.
-    const auto lo64 = [](v16i a, v16i b) {
-      return __builtin_shufflevector(a, b, 0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29);
-    };
-    const auto hi64 = [](v16i a, v16i b) {
-      return __builtin_shufflevector(a, b, 2, 3, 18, 19, 6, 7, 22, 23, 10, 11, 26, 27, 14, 15, 30, 31);
-    };
-    const v16i t0 = lo32(r[0], r[1]), t1 = hi32(r[0], r[1]);  // x0 x1 y0 y1, c0 c1 u0 u1
-    const v16i t2 = lo32(r[2], r[3]), t3 = hi32(r[2], r[3]);  // x2 x3 y2 y3, c2 c3 u2 u3
-    X[k] = lo64(t0, t2);
-    Y[k] = hi64(t0, t2);
-    code |= lo64(t1, t3);
+    transpose4_blocks(r);  // X, Y, outcode, unused
+    X[k] = r[0];
+    Y[k] = r[1];
+    code |= r[2];
   }
   const uint32_t inside = all & bits(code == 0);
   // Twice the signed area, as setup_piece computes it in 64-bit integers: each product
