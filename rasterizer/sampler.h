@@ -732,13 +732,23 @@ XH_INLINE void texelFetch3x3(const Sampler2D& s, const int_t<T>& x, const int_t<
 // neighbourhoods). `use(window)` is called with the window, whose `rows(c, r)` gives
 // channel c (0-3) of the three vectors, each texel with texelFetch's value, bit for bit.
 // An RGBA8 window inside the level stays packed and converts only the channels asked
-// for; other cases fetch every channel. False (use not called) when the lanes are not
-// such a block; a kernel then reads texelFetch3x3.
+// for; other cases fetch every channel. `uniform(one)` says whether the 36 texels the
+// neighbourhoods read are all one RGBA8 value, and gives it (in every lane of `one`): a
+// kernel over such a window sums the same finite values on both sides and may skip its
+// sums (a rendered image's background is most of its blocks). Only a packed window says
+// yes. False (use not called) when the lanes are not such a block; a kernel then reads
+// texelFetch3x3.
 namespace sampler_detail {
+// The lanes of a window vector that the neighbourhoods read: columns 0-5 of both rows.
+inline constexpr simd_detail::v16i kWindowRead = {-1, -1, -1, -1, -1, -1, 0, 0, -1, -1, -1, -1, -1, -1, 0, 0};
 struct PackedWindow3x3 {  // RGBA8 texels, inside the level
   vint p[3];
   XH_INLINE void rows(int c, vfloat r[3]) const {
     for (int k = 0; k < 3; ++k) r[k] = unorm8_to_float((p[k] >> (8 * c)) & vint(255));
+  }
+  XH_INLINE bool uniform(vint& one) const {
+    one = vint(__builtin_shufflevector(p[0].v, p[0].v, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0));
+    return is_zero(((p[0] ^ one) | (p[1] ^ one) | (p[2] ^ one)) & vint(kWindowRead));
   }
 };
 struct Window3x3 {  // any format, at clamped coordinates
@@ -746,6 +756,7 @@ struct Window3x3 {  // any format, at clamped coordinates
   XH_INLINE void rows(int c, vfloat r[3]) const {
     for (int k = 0; k < 3; ++k) r[k] = c == 0 ? w[k].x : c == 1 ? w[k].y : c == 2 ? w[k].z : w[k].w;
   }
+  XH_INLINE bool uniform(vint&) const { return false; }
 };
 }  // namespace sampler_detail
 template <class F>
@@ -783,10 +794,13 @@ constexpr simd_detail::v16i window_to_block(int k) {
 inline constexpr simd_detail::v16i kWindowCol0 = window_to_block(0), kWindowCol1 = window_to_block(1),
                                    kWindowCol2 = window_to_block(2);
 
-// ivec2(gl_FragCoord.xy): the pixel a fragment is in.
+// ivec2(gl_FragCoord.xy): the pixel a fragment is in. GLSL's int() of a float drops the
+// fractional part (GLSL 4.50 §5.4.1), as the GLSL twins compute it; for a fragment's window
+// coordinates, which are >= 0, that is the floor. (The floor, written out, was 6% of
+// Sobel's pass: bench_post.)
 template <class T> XH_INLINE int_t<T> pixel_index(T coord) {
-  if constexpr (std::is_same_v<T, float>) return static_cast<int>(std::floor(coord));
-  else return to_int(floor(coord));
+  if constexpr (std::is_same_v<T, float>) return static_cast<int>(coord);
+  else return to_int(coord);
 }
 
 }  // namespace xh

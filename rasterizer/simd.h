@@ -364,9 +364,19 @@ XH_INLINE int32_t lane(vint a, int i) { return a[i]; }
 XH_INLINE void set_lane(float& a, int, float s) { a = s; }
 XH_INLINE void set_lane(vfloat& a, int i, float s) { a.set(i, s); }
 
-// Whether every lane is 0: an OR tree of shuffles (integer lane compares can cost 16
-// scalar compares where GCC lowers them outside an AVX-512 function).
-XH_INLINE bool is_zero(vint a) { return simd_detail::fold_lanes(a.v, simd_detail::lane_or) == 0; }
+// Whether every lane is 0: the halves ORed down to 128 bits, then one SSE2 compare and
+// byte mask (SSE2 is in every x86-64, so both copies of the lane code have it). A compare
+// of the 16 lanes can cost 16 scalar compares where GCC lowers it outside an AVX-512
+// function, and the OR tree down to one lane (fold_lanes) takes two more shuffles.
+XH_INLINE bool is_zero(vint a) {
+  typedef int32_t v8i __attribute__((vector_size(32)));
+  typedef int32_t v4i __attribute__((vector_size(16)));
+  typedef char v16c __attribute__((vector_size(16)));
+  const v8i h = __builtin_shufflevector(a.v, a.v, 0, 1, 2, 3, 4, 5, 6, 7) |
+                __builtin_shufflevector(a.v, a.v, 8, 9, 10, 11, 12, 13, 14, 15);
+  const v4i q = __builtin_shufflevector(h, h, 0, 1, 2, 3) | __builtin_shufflevector(h, h, 4, 5, 6, 7);
+  return __builtin_ia32_pmovmskb128(reinterpret_cast<v16c>(q == 0)) == 0xFFFF;
+}
 // The least of the 16 lanes.
 XH_INLINE int32_t lane_min(vint a) {
   return simd_detail::fold_lanes(a.v, [](simd_detail::v16i x, simd_detail::v16i y) { return y < x ? y : x; });

@@ -3,6 +3,8 @@
 // golden hashes of every filter on the built-in teapot.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cfloat>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -685,15 +687,22 @@ namespace {
 // must give the same floats on every source, with and without the overlay, inside the
 // image and along its edges (70x37: blocks cut by the right and top edges), on random
 // texels: an rgba32f target shows any difference in the last bit.
-TEST(Filters, SobelSeparableSumsMatchTheNineFetchKernel) {
+// The second image is flat with sparse specks (one byte of a texel changed): most
+// windows are one value, where the fast path skips the sums (PackedWindow3x3::uniform),
+// and many differ from it in a single byte at every place in the window.
+class SobelFastPath : public ::testing::TestWithParam<bool> {};
+TEST_P(SobelFastPath, SeparableSumsMatchTheNineFetchKernel) {
+  const bool specks = GetParam();
   constexpr int W = 70, H = 37;
   Texture color(Format::rgba8, W, H), gbuf(Format::rgba32f, W, H);
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> u(-2.0f, 2.0f);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      color.texels<uint32_t>()[y * color.pitch() + x] = uint32_t(rng());
-      for (int c = 0; c < 4; ++c) gbuf.texels<float>()[(y * gbuf.pitch() + x) * 4 + c] = u(rng);
+      uint32_t c = uint32_t(rng());
+      if (specks) c = rng() % 24 ? 0xFF9C6E3Bu : 0xFF9C6E3Bu ^ (uint32_t(1 + rng() % 255) << (8 * (rng() % 4)));
+      color.texels<uint32_t>()[y * color.pitch() + x] = c;
+      for (int c4 = 0; c4 < 4; ++c4) gbuf.texels<float>()[(y * gbuf.pitch() + x) * 4 + c4] = u(rng);
     }
   const MipTexture cv = MipTexture::view(color), gv = MipTexture::view(gbuf);
   Renderer r(2);
@@ -727,6 +736,45 @@ TEST(Filters, SobelSeparableSumsMatchTheNineFetchKernel) {
         }
     }
   EXPECT_GT(inked, 0) << "the threshold inked nothing: the overlay went untested";
+}
+INSTANTIATE_TEST_SUITE_P(Filters, SobelFastPath, ::testing::Values(false, true),
+                         [](const auto& p) { return p.param ? "FlatWithSpecks" : "RandomTexels"; });
+
+// Sobel::prepare's threshold_dot: step(threshold, length(sobel)) must ink exactly where
+// step(threshold_dot, dot(sobel, sobel)) does, for every dot product d >= 0, so it is
+// checked at the bound and 3000 floats either side of it, at 0, the largest float, +inf
+// and NaN, and at random d; over the parameter's range, the values that are awkward for
+// a square (denormals, zero, exact squares) and out of it (negative, +inf, NaN). Where
+// threshold * threshold is not the bound, that product would have inked wrongly.
+TEST(Filters, SobelThresholdOnTheDotProductInksWhereTheLengthDoes) {
+  std::mt19937 rng(23);
+  std::vector<float> thresholds = {0.0f, 0.4f, 1.0f, 16.0f, 0.5f, 3.0f, 1e-45f, 1e-38f, 1e-20f,
+                                   -1.0f, INFINITY, std::nanf("")};
+  std::uniform_real_distribution<float> t16(0.0f, 16.0f);
+  for (int i = 0; i < 300; ++i) thresholds.push_back(t16(rng));
+  std::uniform_int_distribution<uint32_t> any_positive(0, 0x7F800000u);
+  int product_wrong = 0;
+  for (const float t : thresholds) {
+    Sobel s;
+    s.threshold = t;
+    s.prepare();
+    const float b = s.threshold_dot;
+    std::vector<float> ds = {0.0f, FLT_MAX, INFINITY, std::nanf(""), t * t};
+    if (b == b && b >= 0.0f) {
+      const uint32_t bits = std::bit_cast<uint32_t>(b);
+      for (uint32_t k = 0; k <= 3000; ++k) {
+        if (bits >= k) ds.push_back(std::bit_cast<float>(bits - k));
+        if (bits + k <= 0x7F800000u) ds.push_back(std::bit_cast<float>(bits + k));
+      }
+    }
+    for (int i = 0; i < 2000; ++i) ds.push_back(std::bit_cast<float>(any_positive(rng)));
+    for (const float d : ds) {
+      const bool by_length = !(std::sqrt(d) < t), by_dot = !(d < b);  // step's 1: x < edge is false
+      ASSERT_EQ(by_length, by_dot) << "threshold " << t << " (bound " << b << "), dot " << d;
+      if (t == t && t * t >= 0.0f && !(std::sqrt(d) < t) != !(d < t * t)) ++product_wrong;
+    }
+  }
+  EXPECT_GT(product_wrong, 0) << "threshold * threshold always agreed: the test never met a case it would get wrong";
 }
 
 }  // namespace

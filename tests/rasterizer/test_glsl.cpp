@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rasterizer/glsl.h"
+#include "rasterizer/sampler.h"
 #include "rasterizer/texture.h"
 
 namespace xh {
@@ -169,6 +170,30 @@ TEST(Simd, SaturateIsTheSameOnBothInstructionSets) {
       // and the scalar conversion's clamp: float_to_unorm8 of the input, from the saturated value
       ASSERT_EQ(float_to_unorm8(v[k + size_t(i)]), float_to_unorm8(plain[i])) << v[k + size_t(i)];
     }
+  }
+}
+
+// is_zero (simd.h) folds the lanes down to 128 bits and tests those: it must see a set
+// bit in any lane and at any bit position, and call all-zero lanes zero.
+TEST(Simd, IsZeroSeesEveryLaneAndBit) {
+  EXPECT_TRUE(is_zero(vint(0)));
+  for (int i = 0; i < 16; ++i)
+    for (int bit = 0; bit < 32; ++bit) {
+      vint v(0);
+      v.set(i, int32_t(uint32_t(1) << bit));
+      ASSERT_FALSE(is_zero(v)) << "lane " << i << " bit " << bit;
+    }
+}
+
+// pixel_index is GLSL's ivec2(gl_FragCoord.xy): truncation (GLSL 4.50 §5.4.1), the same on
+// lanes and on floats, and the floor for the window coordinates a fragment has (>= 0).
+TEST(Glsl, PixelIndexTruncatesAsIvec2) {
+  const float coords[16] = {0.5f, 1.5f, 2.25f, 3.999f, 4095.5f, 0.0f, 1.0f, 7.0f,
+                            16383.5f, 100.75f, 2.5f, 3.5f, 1e6f + 0.5f, 8191.0f, 0.125f, 65535.5f};
+  const vint lanes = pixel_index(vfloat::load(coords));
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_EQ(lanes[i], pixel_index(coords[i])) << coords[i];
+    EXPECT_EQ(lanes[i], static_cast<int>(std::floor(coords[i]))) << coords[i];
   }
 }
 
