@@ -3,8 +3,9 @@
 // 3840x2160, 1 and 2 threads, against the memory-bandwidth floor measured in the same run:
 // a plain copy of the same bytes (read the input, write the output). The counter x_copy is
 // post time / copy time. The seed's post passes (Sobel, pixelation's two passes) run the
-// same way on the same image, so that their 1- and 2-thread times are seen without the
-// frame's surface pass before them. Run: build/benchmarks/bench_post
+// same way on the same image (Sobel also over a shaded disc on white), so that their 1-
+// and 2-thread times are seen without the frame's surface pass before them.
+// Run: build/benchmarks/bench_post
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -42,14 +43,29 @@ double copy_seconds(const xh::Texture& src, xh::Texture& dst) {
   return best;
 }
 
-// A full-screen pass of `prog` reading src (an RGBA8 image of w x h) into an RGBA8 target
-// of dw x dh, timed against the copy of src.
+// Texels that differ from their neighbours everywhere: no window is flat.
+uint32_t hashed_texel(int x, int y, int, int) { return uint32_t(x * 2654435761u ^ y * 40503u); }
+
+// A smoothly shaded disc, some 32% of the image, on a white background: a rendered frame's
+// mix of flat and shaded blocks, where Sobel skips the sums of the flat ones.
+uint32_t shaded_disc_texel(int x, int y, int w, int h) {
+  const float dx = (float(x) - 0.5f * float(w)) / (0.5f * float(h)), dy = (float(y) - 0.5f * float(h)) / (0.5f * float(h));
+  const float d2 = dx * dx + dy * dy;
+  if (d2 > 0.72f) return 0xFFFFFFFFu;  // radius 0.85 of the half height: 32% of 1920x1080
+  const float l = 1.0f - d2;
+  const auto r = uint32_t(l * 200.0f), g = uint32_t(l * 120.0f + dx * 40.0f + 60.0f), b = uint32_t(40.0f + 100.0f * l * l);
+  return r | g << 8 | b << 16 | 0xFF000000u;
+}
+
+// A full-screen pass of `prog` reading src (an RGBA8 image of w x h, texels from `texel`)
+// into an RGBA8 target of dw x dh, timed against the copy of src.
 template <class Prog>
-void run_pass(benchmark::State& st, Prog& prog, xh::Sampler2D Prog::*sampler, int w, int h, int dw, int dh) {
+void run_pass(benchmark::State& st, Prog& prog, xh::Sampler2D Prog::*sampler, int w, int h, int dw, int dh,
+              uint32_t (*texel)(int, int, int, int) = hashed_texel) {
   const int threads = static_cast<int>(st.range(2));
   xh::Texture src(xh::Format::rgba8, w, h), dst(xh::Format::rgba8, dw, dh);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) src.texels<uint32_t>()[y * src.pitch() + x] = uint32_t(x * 2654435761u ^ y * 40503u);
+    for (int x = 0; x < w; ++x) src.texels<uint32_t>()[y * src.pitch() + x] = texel(x, y, w, h);
   const xh::MipTexture view = xh::MipTexture::view(src);
   prog.*sampler = xh::Sampler2D{&view, {}};
   xh::Framebuffer fb;
@@ -77,11 +93,17 @@ void BM_Post3x3(benchmark::State& st) {
   run_pass(st, prog, &Box3x3::tex, w, h, w, h);
 }
 
-// Sobel over the colour, inked over it (the filter's defaults).
+// Sobel over the colour, inked over it (the filter's defaults): over hashed texels, and
+// over a shaded disc on white.
 void BM_Sobel(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
   xh::Sobel prog;
   run_pass(st, prog, &xh::Sobel::image, w, h, w, h);
+}
+void BM_SobelShadedDisc(benchmark::State& st) {
+  const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
+  xh::Sobel prog;
+  run_pass(st, prog, &xh::Sobel::image, w, h, w, h, shaded_disc_texel);
 }
 
 // Pixelation's passes at the default 9-pixel blocks: the block means, and the upscale
@@ -105,6 +127,7 @@ BENCHMARK(BM_Post3x3)
     ->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({3840, 2160, 1})->Args({3840, 2160, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Sobel)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({512, 512, 1})->Args({512, 512, 2})->Args({256, 256, 1})->Args({256, 256, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SobelShadedDisc)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Args({512, 512, 1})->Args({512, 512, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PixelationMean)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PixelationUpscale)->Args({1920, 1080, 1})->Args({1920, 1080, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
