@@ -24,9 +24,9 @@
 // background: most of a rendered frame's blocks) has every kernel +0 and skips the sums
 // and the square roots. And step(threshold, length(sobel)) compares dot(sobel, sobel)
 // with a bound found once per pass (threshold_dot), without length's square root. On
-// 2 threads at 1080p these and a cheaper ivec2(gl_FragCoord) took the pass from 3.22 to
-// 2.0 ms over a shaded disc on white (68% background), and from 3.22 to 2.8 ms over
-// noise (bench_post).
+// 2 threads at 1080p these and a cheaper ivec2(gl_FragCoord) took the pass from 3.24 to
+// 2.05 ms over a shaded disc on white (68% background), and from 3.24 to 2.9 ms over
+// hashed texels (bench_post: BM_SobelShadedDisc, BM_Sobel).
 #pragma once
 
 #include <bit>
