@@ -132,8 +132,11 @@ TEST(ThreadPool, EveryItemRunsOnceOnAValidWorker) {
 
 // A worker held up on its first item: the other takes the rest of its span (from the
 // back), so all items still run once and the slow worker does not run them all. Item 0
-// opens worker 0's span (items 0-31): while it sleeps, worker 1 finishes its own span
-// and takes worker 0's.
+// opens worker 0's span (items 0-31), and holds worker 0 until an item of that span has
+// run on the other worker, which must finish its own span and take from worker 0's: then
+// the test does not depend on how soon the other thread is scheduled (a fixed 50 ms wait
+// was once too short in CI's sanitizer run, beside another test on the second core). If
+// nothing is ever taken, the hold gives up after 10 s and the expectation fails.
 TEST(ThreadPool, IdleWorkersTakeTheRestOfABusyWorkersSpan) {
   ThreadPool pool(2);
   constexpr size_t kCount = 64;
@@ -141,8 +144,14 @@ TEST(ThreadPool, IdleWorkersTakeTheRestOfABusyWorkersSpan) {
   std::atomic<int> by_other{0};
   pool.parallel_for(kCount, [&](size_t i, int w) {
     runs[i].fetch_add(1);
-    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    else if (i < kCount / 2 && w != 0) by_other.fetch_add(1);
+    if (i == 0) {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (by_other.load() == 0 && std::chrono::steady_clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    } else if (i < kCount / 2 && w != 0) {
+      by_other.fetch_add(1);
+    }
   });
   for (size_t i = 0; i < kCount; ++i) ASSERT_EQ(runs[i].load(), 1) << "item " << i;
   EXPECT_GT(by_other.load(), 0) << "no item of the busy worker's span was taken by the other";
