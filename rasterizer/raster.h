@@ -1141,9 +1141,11 @@ XH_INLINE void lane_steps(const SetupTri& t, simd_detail::v16i (&step)[3]) {
 // 1080p, nearly all of the 1M torus's): the block loop's whole-block accept and reject,
 // branches on each edge at each block, mispredict there; three edge tests without
 // branches cost less. They give the same masks: a sample is inside iff all three values
-// are >= 0, iff their OR is.
+// are >= 0, iff their OR is. `own_box`: [x0, x1] x [y0, y1] is the triangle's box as
+// setup made it, cut neither by the tile nor by the render area (unclipped_box), so no
+// sample outside it passes the edge tests and the blocks need no clip to it.
 template <bool Wide>
-XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1,
+XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1, bool own_box,
                               uint32_t cov[16], bool& any) {
   using simd_detail::v16i;
   // A triangle whose whole box is one pixel covers it: setup keeps a triangle with a box
@@ -1174,12 +1176,23 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
       const int32_t ox = (bx - bx0) * kSubpixels, oy = (by - by0) * kSubpixels;
       v16i any_out = v16i{};
       for (int k = 0; k < 3; ++k) any_out |= vint(e[k] + t.A[k] * ox + t.B[k] * oy).v + step[k];
-      cov[j] = rect_mask(bx, by, x0, y0, x1, y1) & ~lane_bits<Wide>(vmask(any_out < 0));
+      const uint32_t rect = own_box ? 0xFFFFu : rect_mask(bx, by, x0, y0, x1, y1);
+      cov[j] = rect & ~lane_bits<Wide>(vmask(any_out < 0));
       all |= cov[j];
     }
   }
   any = all != 0;
   return true;
+}
+
+// Whether the pixel-centre box of triangle t, as setup made it, lies inside the tile's
+// rectangle [rx0, rx1] x [ry0, ry1] and was not cut by the render area: setup makes it
+// the box of the corners (which holds every centre inside the triangle: the triangle is
+// their convex hull) cut by the area, and a side strictly inside the area was not cut.
+// Then every centre that passes the edge tests lies in the box.
+XH_INLINE bool unclipped_box(const SetupTri& t, const SetupParams& sp, int rx0, int ry0, int rx1, int ry1) {
+  return t.x0 >= rx0 && t.x1 <= rx1 && t.y0 >= ry0 && t.y1 <= ry1 && t.x0 > sp.area_x0 && t.x1 < sp.area_x1 &&
+         t.y0 > sp.area_y0 && t.y1 < sp.area_y1;
 }
 
 template <class P, bool Scalar, bool Wide>
@@ -1196,7 +1209,8 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   const int bx0 = x0 & ~3, by0 = y0 & ~3;
   uint32_t small[16];
   bool any = false;
-  if (x1 - bx0 < 16 && y1 - by0 < 16 && small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, small, any)) {
+  if (x1 - bx0 < 16 && y1 - by0 < 16 &&
+      small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, unclipped_box(t, *job.sp, rx0, ry0, rx1, ry1), small, any)) {
     if (!any) return;  // its varyings unread
     const TriVaryings<K> tv = make_varyings<P>(job, t);
     int j = 0;

@@ -247,7 +247,8 @@ TEST(FillRules, MatchesAReferenceRasterizerPixelForPixel) {
 // Triangles of 8 to 24 pixels across on a target of four tiles, so that their boxes lie
 // either side of the 16 x 16 pixels that the tiles cover without a block loop
 // (small_coverage in raster.h), start at every offset in a block and are cut by tile
-// borders and by a scissor box that ends inside a block: the same pixels as the
+// borders and by a scissor box that ends inside a block, or lie inside both (their blocks
+// are not clipped to their box: unclipped_box in raster.h): the same pixels as the
 // reference, each drawn once, with either instruction set.
 TEST(FillRules, TrianglesAroundTheSmallBoxLimitMatchTheReferenceOnEitherInstructionSet) {
   std::vector<Isa> isas = {Isa::generic};
