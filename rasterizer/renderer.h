@@ -180,7 +180,7 @@ class Renderer {
   ThreadPool pool_;
   ShadingPath path_ = ShadingPath::simd;
   Isa isa_ = Isa::generic;
-  std::vector<float> pt_;          // post-transform vertices
+  std::vector<float, CacheAligned<float>> pt_;  // post-transform vertices (aligned: stream_run_avx512)
   std::vector<WinVertex> win_;     // the same, projected and snapped
   std::vector<uint8_t> referenced_;
   std::vector<uint32_t> prims_;    // assembled primitives (where they are not the indices themselves)
@@ -247,10 +247,84 @@ struct StagedVertices {
   const A* vertices() const { return reinterpret_cast<const A*>(lane); }
 };
 
+// Lane l of the rows r[0 .. 15] as one vector each: out[l] element c = r[c] lane l (a
+// 16 x 16 transpose in four rounds of two-source shuffles: pairs of floats, pairs of
+// 64-bit pairs, then 128-bit blocks twice).
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void transpose16_avx512(const __m512 (&r)[16],
+                                                                                            __m512 (&out)[16]) {
+  // The masked forms with every lane set: the plain ones' undefined source draws GCC 12's
+  // -Wmaybe-uninitialized from inside its header.
+#define XH_UNPACKLO(a, b) _mm512_maskz_unpacklo_ps(0xFFFF, a, b)
+#define XH_UNPACKHI(a, b) _mm512_maskz_unpackhi_ps(0xFFFF, a, b)
+#define XH_BLOCKS(a, b, imm) _mm512_maskz_shuffle_f32x4(0xFFFF, a, b, imm)
+  __m512 t[16], u[16];
+  for (int i = 0; i < 8; ++i) {  // block q of t[2i]: r2i[4q], r2i+1[4q], r2i[4q+1], r2i+1[4q+1]
+    t[2 * i] = XH_UNPACKLO(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = XH_UNPACKHI(r[2 * i], r[2 * i + 1]);
+  }
+  for (int j = 0; j < 4; ++j) {  // block q of u[4j + m]: rows 4j ... 4j + 3 at lane 4q + m
+    u[4 * j] = _mm512_shuffle_ps(t[4 * j], t[4 * j + 2], 0x44);
+    u[4 * j + 1] = _mm512_shuffle_ps(t[4 * j], t[4 * j + 2], 0xEE);
+    u[4 * j + 2] = _mm512_shuffle_ps(t[4 * j + 1], t[4 * j + 3], 0x44);
+    u[4 * j + 3] = _mm512_shuffle_ps(t[4 * j + 1], t[4 * j + 3], 0xEE);
+  }
+  for (int m = 0; m < 4; ++m) {  // lane 4q + m: block q of u[m], u[4 + m], u[8 + m], u[12 + m]
+    const __m512 v0 = XH_BLOCKS(u[m], u[4 + m], 0x88), v1 = XH_BLOCKS(u[m], u[4 + m], 0xDD);
+    const __m512 w0 = XH_BLOCKS(u[8 + m], u[12 + m], 0x88);
+    const __m512 w1 = XH_BLOCKS(u[8 + m], u[12 + m], 0xDD);
+    out[m] = XH_BLOCKS(v0, w0, 0x88);
+    out[4 + m] = XH_BLOCKS(v1, w1, 0x88);
+    out[8 + m] = XH_BLOCKS(v0, w0, 0xDD);
+    out[12 + m] = XH_BLOCKS(v1, w1, 0xDD);
+  }
+#undef XH_BLOCKS
+#undef XH_UNPACKHI
+#undef XH_UNPACKLO
+}
+
+// Floats 0 ... F - 1 (F <= 16) of the first n lanes' records, from the rows f[0 .. F - 1]:
+// lane l's to dst + ids[l] * stride, one masked store each. Stored lane by lane, every float
+// was read back from the spilled rows and inserted into a vector: 208 loads and inserts
+// per 16 vertices of toon (13 floats each).
+template <int F>
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void store_records_avx512(
+    const vfloat* f, const uint32_t* ids, int n, float* dst, int stride) {
+  static_assert(F >= 1 && F <= 16);
+  __m512 r[16], out[16];
+  for (int c = 0; c < 16; ++c) r[c] = c < F ? reinterpret_cast<__m512>(f[c].v) : _mm512_setzero_ps();
+  transpose16_avx512(r, out);
+  const __mmask16 keep = static_cast<__mmask16>((1u << F) - 1u);
+  for (int l = 0; l < n; ++l) _mm512_mask_storeu_ps(dst + static_cast<size_t>(ids[l]) * stride, keep, out[l]);
+}
+
+// The records of 16 consecutive vertices v0 ... v0 + 15 (v0 a multiple of 16), S floats
+// each, from the rows f[0 .. S - 1]: S whole cache lines from pt + v0 S (pt 64-byte
+// aligned), written with streaming stores. A dense mesh's post-transform buffer is far
+// larger than the caches (26 MB for the 1M-triangle torus with toon), so every line that
+// an ordinary store wrote was first read from memory, and then evicted before setup and
+// the tiles read it: streamed, the vertex stage of that torus went 1.86 -> 1.25 ms on 2
+// threads, and its frame 11.3 -> 10.8 ms at 512x512. The records are put together in a
+// buffer on the stack first (store_records_avx512 into it, then whole lines out of it).
+template <int S>
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void stream_run_avx512(const vfloat* f,
+                                                                                            uint32_t v0, float* pt) {
+  static constexpr uint32_t kRun[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  alignas(64) float run[16 * S];
+  [&]<int... B>(std::integer_sequence<int, B...>) {  // 16 floats of each record at a time
+    (store_records_avx512<(S - 16 * B < 16 ? S - 16 * B : 16)>(f + 16 * B, kRun, 16, run + 16 * B, S), ...);
+  }(std::make_integer_sequence<int, (S + 15) / 16>{});
+  float* dst = pt + static_cast<size_t>(v0) * S;
+  for (int i = 0; i < S; ++i) _mm512_stream_ps(dst + 16 * i, _mm512_load_ps(run + 16 * i));
+}
+// Orders the streaming stores before what follows (they are weakly ordered, x86 SDM vol. 1
+// §10.4.6.2): at the end of a vertex chunk, before the pool hands its output on.
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void store_fence_avx512() { _mm_sfence(); }
+
 // Runs the vertex stage on the attributes `in` of up to 16 vertices `ids` (lane l: vertex
 // ids[l]) and writes gl_Position and the varyings of the first n to the post-transform
-// buffer.
-template <class P>
+// buffer; the AVX-512 copy (Wide) each vertex's record whole (store_records_avx512), or a
+// run of 16 with streaming stores (stream_run_avx512).
+template <class P, bool Wide>
 XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfloat>& in, const uint32_t* ids, int n,
                            float* pt, int stride) {
   using V = typename P::template Varyings<vfloat>;
@@ -259,36 +333,56 @@ XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfl
   tvec4<vfloat> pos;
   prog.vertex(in, out, pos);
   const vfloat* ov = reinterpret_cast<const vfloat*>(&out);
-  for (int l = 0; l < n; ++l) {
-    float* dst = pt + static_cast<size_t>(ids[l]) * stride;
-    dst[0] = pos.x[l]; dst[1] = pos.y[l]; dst[2] = pos.z[l]; dst[3] = pos.w[l];
-    for (int k = 0; k < K; ++k) dst[4 + k] = ov[k][l];
+  if constexpr (Wide) {
+    vfloat f[4 + K];  // the record's floats in order: gl_Position, then the varyings
+    f[0] = pos.x;
+    f[1] = pos.y;
+    f[2] = pos.z;
+    f[3] = pos.w;
+    for (int k = 0; k < K; ++k) f[4 + k] = ov[k];
+    if (n == 16 && ids[15] - ids[0] == 15 && ids[0] % 16 == 0 && stride == 4 + K &&
+        (reinterpret_cast<uintptr_t>(pt) & 63) == 0) {
+      stream_run_avx512<4 + K>(f, ids[0], pt);
+      return;
+    }
+    [&]<int... B>(std::integer_sequence<int, B...>) {  // 16 floats at a time
+      (store_records_avx512<(4 + K - 16 * B < 16 ? 4 + K - 16 * B : 16)>(f + 16 * B, ids, n, pt + 16 * B, stride),
+       ...);
+    }(std::make_integer_sequence<int, (4 + K + 15) / 16>{});
+  } else {
+    for (int l = 0; l < n; ++l) {
+      float* dst = pt + static_cast<size_t>(ids[l]) * stride;
+      dst[0] = pos.x[l]; dst[1] = pos.y[l]; dst[2] = pos.z[l]; dst[3] = pos.w[l];
+      for (int k = 0; k < K; ++k) dst[4 + k] = ov[k][l];
+    }
   }
 }
 
 // Lanes of F-float elements: out[j] lane l = src[l F + j] for the 16 elements from src,
-// read as F whole vectors and spread with two-source permutes (vpermt2ps with AVX-512),
-// instead of 16 F scalar loads and lane inserts.
+// read as F whole vectors and spread with two-source permutes (vpermt2ps), instead of 16 F
+// scalar loads and lane inserts. Written with the intrinsics: GCC 12 turned the same
+// __builtin_shuffle of three vectors back into 48 scalar loads and inserts, and its first
+// load held 16% of the 1M-triangle torus's vertex stage.
 template <int F>
-XH_INLINE void deinterleave(const float* src, vfloat* out) {
-  using simd_detail::v16f;
-  using simd_detail::v16i;
-  v16f a[F];
-  for (int i = 0; i < F; ++i) std::memcpy(&a[i], src + 16 * i, sizeof(v16f));
-  if constexpr (F == 1) {
-    out[0] = vfloat(a[0]);
-  } else {
-    const v16i lane = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-    for (int j = 0; j < F; ++j) {
-      const v16i idx = lane * F + j;  // 0 .. 16 F - 1; a two-source shuffle takes it mod 32
-      if constexpr (F == 2) {
-        out[j] = vfloat(__builtin_shuffle(a[0], a[1], idx));
-      } else {
-        // Elements 32 and on from a[2] (and a[3] where F = 4), at the index mod 32.
-        const v16f lo = __builtin_shuffle(a[0], a[1], idx), hi = __builtin_shuffle(a[2], a[F - 1], idx);
-        out[j] = vfloat(idx >= 32 ? hi : lo);
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void deinterleave_avx512(const float* src,
+                                                                                              vfloat* out) {
+  static_assert(F >= 1 && F <= 4);
+  __m512 a[F];
+  for (int i = 0; i < F; ++i) a[i] = _mm512_loadu_ps(src + 16 * i);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (int j = 0; j < F; ++j) {
+    __m512 v = a[0];
+    if constexpr (F > 1) {
+      // Element idx = l F + j of the 16 F: below 32 from a[0], a[1]; from 32 on from a[2]
+      // and a[3], at idx - 32 (the permutes take the index mod 32).
+      const __m512i idx = _mm512_add_epi32(_mm512_mullo_epi32(lane, _mm512_set1_epi32(F)), _mm512_set1_epi32(j));
+      v = _mm512_permutex2var_ps(a[0], idx, a[1]);
+      if constexpr (F > 2) {
+        const __mmask16 high = _mm512_cmpge_epi32_mask(idx, _mm512_set1_epi32(32));
+        v = _mm512_mask_blend_ps(high, v, _mm512_permutex2var_ps(a[2], idx, a[F - 1]));
       }
     }
+    out[j] = vfloat(reinterpret_cast<simd_detail::v16f>(v));
   }
 }
 
@@ -305,10 +399,10 @@ XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst,
     const typename VertexArrays<A>::Array& ar = va.array_at(a);
     const float* src = ar.data + static_cast<size_t>(v0) * static_cast<size_t>(ar.floats);
     switch (ar.floats) {
-      case 1: deinterleave<1>(src, ia + ar.first); break;
-      case 2: deinterleave<2>(src, ia + ar.first); break;
-      case 3: deinterleave<3>(src, ia + ar.first); break;
-      case 4: deinterleave<4>(src, ia + ar.first); break;
+      case 1: deinterleave_avx512<1>(src, ia + ar.first); break;
+      case 2: deinterleave_avx512<2>(src, ia + ar.first); break;
+      case 3: deinterleave_avx512<3>(src, ia + ar.first); break;
+      case 4: deinterleave_avx512<4>(src, ia + ar.first); break;
       default:
         for (int l = 0; l < 16; ++l) {
           for (int c = 0; c < ar.floats; ++c) ia[ar.first + c].set(l, src[l * ar.floats + c]);
@@ -320,7 +414,7 @@ XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst,
 // Runs the vertex stage on up to 16 vertices `ids` and writes gl_Position and the
 // varyings to the post-transform buffer. Lane l's attributes are verts[in[l]] (in = ids
 // for an interleaved array; 0 ... 15 for StagedVertices).
-template <class P, bool Scalar>
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const uint32_t* in_ids,
                               const uint32_t* ids, int n, float* pt, int stride) {
   using A = typename P::template Attribs<vfloat>;
@@ -346,21 +440,21 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
         for (int c = 0; c < KA; ++c) ia[c].set(l, src[c]);
       }
     }
-    shade_lanes<P>(prog, in, ids, n, pt, stride);
+    shade_lanes<P, Wide>(prog, in, ids, n, pt, stride);
   }
 }
 
 // shade_vertices of the group `ids`, from an interleaved array or, staged, from VertexArrays.
-template <class P, bool Scalar>
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_group(const P& prog, const attribs_t<P>* verts, StagedVertices<attribs_t<P>>&,
                            const uint32_t* ids, int n, float* pt, int stride) {
-  shade_vertices<P, Scalar>(prog, verts, ids, ids, n, pt, stride);
+  shade_vertices<P, Scalar, Wide>(prog, verts, ids, ids, n, pt, stride);
 }
-template <class P, bool Scalar>
+template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_group(const P& prog, const VertexArrays<attribs_t<P>>& va, StagedVertices<attribs_t<P>>& stage,
                            const uint32_t* ids, int n, float* pt, int stride) {
   stage.stage(va, ids, n);
-  shade_vertices<P, Scalar>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride);
+  shade_vertices<P, Scalar, Wide>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride);
 }
 
 // One chunk of the vertex id range [b, e): the referenced ids, 16 at a time. `Wide`: the
@@ -391,18 +485,19 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
         if (ids[15] - ids[0] == 15) {  // ascending ids: 16 consecutive vertices
           typename P::template Attribs<vfloat> in;
           consecutive_lanes(verts, konst, ids[0], reinterpret_cast<vfloat*>(&in));
-          shade_lanes<P>(prog, in, ids, 16, pt, stride);
+          shade_lanes<P, true>(prog, in, ids, 16, pt, stride);
           shaded += n;
           n = 0;
           continue;
         }
       }
-      shade_group<P, Scalar>(prog, verts, stage, ids, n, pt, stride);
+      shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride);
       shaded += n;
       n = 0;
     }
   }
-  if (n) shade_group<P, Scalar>(prog, verts, stage, ids, n, pt, stride);
+  if (n) shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride);
+  if constexpr (Wide) store_fence_avx512();
   return shaded + n;
 }
 

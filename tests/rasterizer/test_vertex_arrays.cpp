@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <utility>
 
 #include "tests/rasterizer/helpers.h"
 
@@ -68,6 +70,27 @@ struct Grid {
     }
   }
   size_t size() const { return pos.size(); }
+  // The same values from separate arrays, with s[v] as vertex v's s (s must outlive them).
+  VertexArrays<MixVertex> arrays(const std::vector<float>& s) const {
+    VertexArrays<MixVertex> va(size());
+    va.array(&MixVertex::position, std::span<const glm::vec4>(pos))
+        .array(&MixVertex::normal, std::span<const P3>(normal))
+        .array(&MixVertex::uv, std::span<const P2>(uv))
+        .array(&MixVertex::s, std::span<const float>(s));
+    return va;
+  }
+  // The indices with two of every five rows of quads left out: the row of 49 vertices
+  // between them is unreferenced, so the runs after it start at vertices that are not
+  // multiples of 16.
+  std::vector<uint32_t> without_rows() const {
+    std::vector<uint32_t> out;
+    for (size_t q = 0; q < idx.size() / 6; ++q) {
+      const size_t row = q / kN;
+      if (row % 5 == 1 || row % 5 == 2) continue;
+      out.insert(out.end(), idx.begin() + std::ptrdiff_t(6 * q), idx.begin() + std::ptrdiff_t(6 * q + 6));
+    }
+    return out;
+  }
   // The same values as one interleaved array, with s[v] as vertex v's s.
   std::vector<MixVertex> interleaved(const std::vector<float>& s) const {
     std::vector<MixVertex> out(size());
@@ -152,19 +175,8 @@ TEST(VertexArrays, RunsAndGapsDrawTheBytesOfTheSameValuesInterleaved) {
   std::vector<float> sv(g.size());
   for (size_t v = 0; v < g.size(); ++v) sv[v] = v % 3 == 0 ? -0.0f : 0.5f + 0.001f * float(v);
   const std::vector<MixVertex> inter = g.interleaved(sv);
-  VertexArrays<MixVertex> va(g.size());
-  va.array(&MixVertex::position, std::span<const glm::vec4>(g.pos))
-      .array(&MixVertex::normal, std::span<const P3>(g.normal))
-      .array(&MixVertex::uv, std::span<const P2>(g.uv))
-      .array(&MixVertex::s, std::span<const float>(sv));
-  // Two of every five rows of quads left out: the row of 49 vertices between them is
-  // unreferenced, so the runs after it start at vertices that are not multiples of 16.
-  std::vector<uint32_t> idx;
-  for (size_t q = 0; q < g.idx.size() / 6; ++q) {
-    const size_t row = q / Grid::kN;
-    if (row % 5 == 1 || row % 5 == 2) continue;
-    idx.insert(idx.end(), g.idx.begin() + std::ptrdiff_t(6 * q), g.idx.begin() + std::ptrdiff_t(6 * q + 6));
-  }
+  const VertexArrays<MixVertex> va = g.arrays(sv);
+  const std::vector<uint32_t> idx = g.without_rows();
   std::vector<bool> used(g.size(), false);
   for (uint32_t i : idx) used[i] = true;
   const uint64_t referenced = uint64_t(std::count(used.begin(), used.end(), true));
@@ -195,6 +207,82 @@ TEST(VertexArrays, RunsAndGapsDrawTheBytesOfTheSameValuesInterleaved) {
     }
     EXPECT_TRUE(neg && pos);
   }
+}
+
+// N varying floats, each a different mix of the attributes: records of 4 + N floats.
+template <int N>
+struct Spread {
+  template <class T> using Attribs = Mix::Attribs<T>;
+  template <class T> struct Varyings {
+    T v[N];
+  };
+  template <class T>
+  void vertex(const Attribs<T>& in, Varyings<T>& out, tvec4<T>& gl_Position) const {
+    gl_Position = in.position;
+    for (int i = 0; i < N; ++i) out.v[i] = in.normal.x * float(i + 1) + in.uv.y - in.s * float(3 * i);
+  }
+  template <class T>
+  void fragment(const Varyings<T>& in, const FragmentInputs<T, Varyings<T>>&, FragmentOutputs<T, 1>& out) const {
+    out.color[0] = tvec4<T>(in.v[0], in.v[N - 1], T(0.0f), T(1.0f));
+  }
+};
+
+// The AVX-512 vertex stage writes each vertex's record whole (one masked store per 16
+// floats), and runs of 16 consecutive vertices that start at a multiple of 16 with
+// streaming stores of whole lines (stream_run_avx512). Every record width across the 16-float
+// boundaries, from arrays and from an interleaved array, with every vertex referenced (the
+// runs streamed) and with rows left out (runs at any vertex, and gaps), gives the bytes of
+// the lane-by-lane stores of the portable build and of the reference path.
+template <int N>
+void expect_records_match() {
+  const Grid g;
+  std::vector<float> sv(g.size());
+  for (size_t v = 0; v < g.size(); ++v) sv[v] = 0.25f + 0.001f * float(v);
+  const std::vector<MixVertex> inter = g.interleaved(sv);
+  const VertexArrays<MixVertex> va = g.arrays(sv);
+  const std::vector<uint32_t> gaps = g.without_rows();
+  const std::vector<uint32_t>* lists[] = {&g.idx, &gaps};
+  for (const std::vector<uint32_t>* idx : lists) {
+    const IndexBuffer ib{IndexType::u32, idx->data(), idx->size()};
+    for (bool arrays : {true, false}) {
+      auto records = [&](Isa isa, ShadingPath path) {
+        Renderer r(2);
+        r.set_isa(isa);
+        r.set_shading_path(path);
+        Targets t;
+        DrawTrace tr;
+        r.set_trace(&tr);
+        if (arrays) r.draw_elements(t.s, t.fa, Spread<N>{}, va, Topology::triangles, ib);
+        else r.draw_elements(t.s, t.fa, Spread<N>{}, std::span<const MixVertex>(inter), Topology::triangles, ib);
+        r.set_trace(nullptr);
+        EXPECT_EQ(tr.vertex_stride, 4 + N);
+        return std::make_pair(tr.vertex_out, tr.vertex_shaded);
+      };
+      const auto wide = records(Isa::avx512, ShadingPath::simd);
+      const auto generic = records(Isa::generic, ShadingPath::simd);
+      const auto reference = records(Isa::generic, ShadingPath::scalar);
+      const std::string what = std::to_string(4 + N) + "-float records, " + (arrays ? "arrays" : "interleaved") +
+                               (idx == &gaps ? ", rows left out" : ", every vertex");
+      ASSERT_EQ(wide.first.size(), g.size() * (4 + N)) << what;
+      EXPECT_EQ(wide.second, generic.second) << what;
+      EXPECT_EQ(wide.second, reference.second) << what;
+      EXPECT_EQ(std::count(wide.second.begin(), wide.second.end(), uint8_t(1)),
+                idx == &gaps ? std::ptrdiff_t(g.size() - 11 * (Grid::kN + 1)) : std::ptrdiff_t(g.size()))
+          << what;
+      EXPECT_EQ(std::memcmp(wide.first.data(), generic.first.data(), wide.first.size() * sizeof(float)), 0) << what;
+      EXPECT_EQ(std::memcmp(wide.first.data(), reference.first.data(), wide.first.size() * sizeof(float)), 0) << what;
+    }
+  }
+}
+
+TEST(VertexArrays, RecordsOfEveryWidthAreStoredAsTheReferencePathStoresThem) {
+  if (!cpu_has_avx512()) {
+    GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): only the portable stores can run here";
+  }
+  expect_records_match<1>();   // 5 floats
+  expect_records_match<12>();  // 16: one whole store
+  expect_records_match<13>();  // 17: a second store of one float
+  expect_records_match<29>();  // 33: three stores
 }
 
 TEST(VertexArrays, TheLastBindingOfAnAttributeIsWhatItReads) {
