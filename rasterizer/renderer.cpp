@@ -138,7 +138,7 @@ size_t Renderer::primitives_per_chunk(size_t prims) const {
 }
 
 void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vlo, size_t vhi,
-                           const SetupParams& sp) {
+                           const SetupParams& sp, bool projected) {
   const size_t prims = list.count;
   const size_t tiles = static_cast<size_t>(sp.tiles_x) * sp.tiles_y;
   const size_t per_chunk = primitives_per_chunk(prims);
@@ -148,10 +148,12 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
   if (win_.size() < vhi) win_.resize(vhi);
   WinVertex* win = win_.data();
   constexpr size_t kProjectChunk = 1024;  // a few thousand vertices still split across threads
-  pool_.parallel_for((vhi - vlo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
-    const size_t b = vlo + c * kProjectChunk;
-    project_vertices(pt, b, std::min(vhi, b + kProjectChunk), sp, win);
-  });
+  if (!projected) {
+    pool_.parallel_for((vhi - vlo + kProjectChunk - 1) / kProjectChunk, [&](size_t c, int) {
+      const size_t b = vlo + c * kProjectChunk;
+      project_vertices(pt, b, std::min(vhi, b + kProjectChunk), sp, win);
+    });
+  }
   pool_.parallel_for(num_chunks_, [&](size_t c, int) {
     Chunk& chunk = chunks_[c];
     reset_chunk(chunk, static_cast<int>(tiles));

@@ -65,6 +65,17 @@ struct DrawStats {
 // Sums b's counters and times into a (a pass drawn in several draws).
 DrawStats& operator+=(DrawStats& a, const DrawStats& b);
 
+namespace vertex_detail {
+// Where the AVX-512 vertex stage projects the vertices it shades (project_lanes), while
+// it still holds their positions: the projection pass read every position back from the
+// post-transform buffer, which the stage streams out to memory (stream_run_avx512). Null
+// win: setup projects them.
+struct Projection {
+  const SetupParams* sp = nullptr;
+  WinVertex* win = nullptr;
+};
+}  // namespace vertex_detail
+
 class Renderer {
  public:
   // threads: total workers including the caller; 0 = the machine's hardware threads.
@@ -158,10 +169,11 @@ class Renderer {
     const VertexSource* src = nullptr;
     const uint32_t* ids = nullptr;
   };
-  // Projection of vertices [vlo, vhi) of `pt`, then clipping, setup and binning into
-  // chunks_ (non-template: positions only).
+  // Projection of vertices [vlo, vhi) of `pt` (unless the vertex stage did it:
+  // `projected`), then clipping, setup and binning into chunks_ (non-template: positions
+  // only).
   void setup_phase(const PrimitiveList& prims, const float* pt, size_t vlo, size_t vhi,
-                   const SetupParams& sp);
+                   const SetupParams& sp, bool projected);
   // Geometry output of all chunks, concatenated in chunk order into gpt_, gprims_, gids_.
   void gather_geometry(size_t chunks, int stride, int per_prim);
   void finish_stats(size_t tiles);
@@ -174,7 +186,8 @@ class Renderer {
   void draw(const char* call, const DrawState& state, Framebuffer& fb, const P& program,
             const Vertices& vertices, Topology mode, const IndexBuffer* ib, size_t first, size_t count);
   template <class P, class Vertices>
-  void vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride);
+  void vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride,
+                    const vertex_detail::Projection& proj);
   template <class P> void geometry_stage(const P& program, const uint32_t* ids, size_t prims, int stride);
 
   ThreadPool pool_;
@@ -326,7 +339,7 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void store_
 // run of 16 with streaming stores (stream_run_avx512).
 template <class P, bool Wide>
 XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfloat>& in, const uint32_t* ids, int n,
-                           float* pt, int stride) {
+                           float* pt, int stride, const Projection& proj) {
   using V = typename P::template Varyings<vfloat>;
   constexpr int K = float_count<P::template Varyings>();
   V out;
@@ -340,6 +353,11 @@ XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfl
     f[2] = pos.z;
     f[3] = pos.w;
     for (int k = 0; k < K; ++k) f[4 + k] = ov[k];
+    if (proj.win) {
+      alignas(64) float clip[4][16];
+      for (int c = 0; c < 4; ++c) std::memcpy(clip[c], &f[c].v, sizeof(clip[c]));
+      project_lanes(clip, ids, n, *proj.sp, proj.win);
+    }
     if (n == 16 && ids[15] - ids[0] == 15 && ids[0] % 16 == 0 && stride == 4 + K &&
         (reinterpret_cast<uintptr_t>(pt) & 63) == 0) {
       stream_run_avx512<4 + K>(f, ids[0], pt);
@@ -416,7 +434,7 @@ XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst,
 // for an interleaved array; 0 ... 15 for StagedVertices).
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const uint32_t* in_ids,
-                              const uint32_t* ids, int n, float* pt, int stride) {
+                              const uint32_t* ids, int n, float* pt, int stride, const Projection& proj) {
   using A = typename P::template Attribs<vfloat>;
   using Vs = typename P::template Varyings<float>;
   constexpr int KA = float_count<P::template Attribs>();
@@ -440,21 +458,22 @@ XH_INLINE void shade_vertices(const P& prog, const attribs_t<P>* verts, const ui
         for (int c = 0; c < KA; ++c) ia[c].set(l, src[c]);
       }
     }
-    shade_lanes<P, Wide>(prog, in, ids, n, pt, stride);
+    shade_lanes<P, Wide>(prog, in, ids, n, pt, stride, proj);
   }
 }
 
 // shade_vertices of the group `ids`, from an interleaved array or, staged, from VertexArrays.
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_group(const P& prog, const attribs_t<P>* verts, StagedVertices<attribs_t<P>>&,
-                           const uint32_t* ids, int n, float* pt, int stride) {
-  shade_vertices<P, Scalar, Wide>(prog, verts, ids, ids, n, pt, stride);
+                           const uint32_t* ids, int n, float* pt, int stride, const Projection& proj) {
+  shade_vertices<P, Scalar, Wide>(prog, verts, ids, ids, n, pt, stride, proj);
 }
 template <class P, bool Scalar, bool Wide>
 XH_INLINE void shade_group(const P& prog, const VertexArrays<attribs_t<P>>& va, StagedVertices<attribs_t<P>>& stage,
-                           const uint32_t* ids, int n, float* pt, int stride) {
+                           const uint32_t* ids, int n, float* pt, int stride, const Projection& proj) {
   stage.stage(va, ids, n);
-  shade_vertices<P, Scalar, Wide>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride);
+  shade_vertices<P, Scalar, Wide>(prog, stage.vertices(), StagedVertices<attribs_t<P>>::kLanes, ids, n, pt, stride,
+                                  proj);
 }
 
 // One chunk of the vertex id range [b, e): the referenced ids, 16 at a time. `Wide`: the
@@ -463,7 +482,7 @@ XH_INLINE void shade_group(const P& prog, const VertexArrays<attribs_t<P>>& va, 
 template <class P, bool Scalar, bool Wide, class Src>
 XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
                                      const uint8_t* referenced, size_t b, size_t e, float* pt,
-                                     int stride) {
+                                     int stride, const Projection& proj) {
   using A = attribs_t<P>;
   constexpr bool kRuns = Wide && !Scalar && std::is_same_v<Src, VertexArrays<A>>;
   [[maybe_unused]] StagedVertices<A> stage;  // VertexArrays only
@@ -485,18 +504,18 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
         if (ids[15] - ids[0] == 15) {  // ascending ids: 16 consecutive vertices
           typename P::template Attribs<vfloat> in;
           consecutive_lanes(verts, konst, ids[0], reinterpret_cast<vfloat*>(&in));
-          shade_lanes<P, true>(prog, in, ids, 16, pt, stride);
+          shade_lanes<P, true>(prog, in, ids, 16, pt, stride, proj);
           shaded += n;
           n = 0;
           continue;
         }
       }
-      shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride);
+      shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride, proj);
       shaded += n;
       n = 0;
     }
   }
-  if (n) shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride);
+  if (n) shade_group<P, Scalar, Wide>(prog, verts, stage, ids, n, pt, stride, proj);
   if constexpr (Wide) store_fence_avx512();
   return shaded + n;
 }
@@ -504,19 +523,20 @@ XH_INLINE uint64_t vertex_chunk_body(const P& prog, const Src& verts,
 template <class P, bool Scalar, class Src>
 XH_FLATTEN uint64_t vertex_chunk_generic(const P& prog, const Src& verts, const uint8_t* referenced, size_t b,
                                          size_t e, float* pt, int stride) {
-  return vertex_chunk_body<P, Scalar, false, Src>(prog, verts, referenced, b, e, pt, stride);
+  return vertex_chunk_body<P, Scalar, false, Src>(prog, verts, referenced, b, e, pt, stride, Projection{});
 }
 template <class P, bool Scalar, class Src>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN uint64_t
 vertex_chunk_avx512(const P& prog, const Src& verts, const uint8_t* referenced, size_t b, size_t e, float* pt,
-                    int stride) {
-  return vertex_chunk_body<P, Scalar, true, Src>(prog, verts, referenced, b, e, pt, stride);
+                    int stride, const Projection& proj) {
+  return vertex_chunk_body<P, Scalar, true, Src>(prog, verts, referenced, b, e, pt, stride, proj);
 }
 
 }  // namespace vertex_detail
 
 template <class P, class Vertices>
-void Renderer::vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride) {
+void Renderer::vertex_stage(const P& program, const Vertices& vertices, const VertexSource& src, int stride,
+                            const vertex_detail::Projection& proj) {
   using namespace vertex_detail;
   const size_t lo = src.indices ? 0 : src.first;
   const size_t hi = src.indices ? src.vertex_count : src.first + src.count;
@@ -532,7 +552,7 @@ void Renderer::vertex_stage(const P& program, const Vertices& vertices, const Ve
       const size_t b = lo + c * kVertexChunk, e = std::min(hi, b + kVertexChunk);
       uint64_t n;
       if (scalar) n = vertex_chunk_generic<P, true, Src>(program, in, referenced, b, e, pt, stride);
-      else if (wide) n = vertex_chunk_avx512<P, false, Src>(program, in, referenced, b, e, pt, stride);
+      else if (wide) n = vertex_chunk_avx512<P, false, Src>(program, in, referenced, b, e, pt, stride, proj);
       else n = vertex_chunk_generic<P, false, Src>(program, in, referenced, b, e, pt, stride);
       shaded_[c] = n;
     });
@@ -612,9 +632,17 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
 
   const int stride = 4 + K;
   if (pt_.size() < vertices.size() * stride) pt_.resize(vertices.size() * stride);
+  size_t vlo = src.indices ? 0 : src.first;
+  size_t vhi = src.indices ? src.vertex_count : src.first + src.count;
+  SetupParams sp = make_setup_params(state, width, height, stride);
+  sp.wide = isa_ == Isa::avx512;
+  // Without a geometry stage, the AVX-512 vertex stage projects what it shades (Projection).
+  const bool projected = !gs && sp.wide && path_ != ShadingPath::scalar;
+  if (projected && win_.size() < vhi) win_.resize(vhi);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  vertex_stage(program, vertices, src, stride);
+  vertex_stage(program, vertices, src, stride,
+               projected ? vertex_detail::Projection{&sp, win_.data()} : vertex_detail::Projection{});
   const auto t1 = clock::now();
   if (trace_) {
     trace_begin(width, height, stride, vertices.size(), program_varying_decl<P>(), program_fragment_decl<P>());
@@ -623,8 +651,6 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
 
   PrimitiveList list;
   const float* pt = pt_.data();
-  size_t vlo = src.indices ? 0 : src.first;
-  size_t vhi = src.indices ? src.vertex_count : src.first + src.count;
   int out_stride = stride;
   if constexpr (gs) {
     const std::span<const uint32_t> in = assemble_primitives(mode, true, src, prims_, scratch_);
@@ -657,9 +683,11 @@ void Renderer::draw(const char* call, const DrawState& state, Framebuffer& fb, c
   last_.primitives_out = list.count;
   const auto t2 = clock::now();
 
-  SetupParams sp = make_setup_params(state, width, height, out_stride);
-  sp.wide = isa_ == Isa::avx512;
-  setup_phase(list, pt, vlo, vhi, sp);
+  if constexpr (gs) {
+    sp = make_setup_params(state, width, height, out_stride);
+    sp.wide = isa_ == Isa::avx512;
+  }
+  setup_phase(list, pt, vlo, vhi, sp, projected);
   const auto t3 = clock::now();
 
   RasterJob job;

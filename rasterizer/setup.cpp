@@ -478,20 +478,51 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) inline v8d snap_lanes(v8d t
   r = lim < r ? v8d{} + lim : r;
   return r;
 }
+typedef int32_t v8i __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
 // Where the processor has AVX-512 (sp.wide): the same operations on eight vertices at
 // once, as the lanes of vectors of doubles, each lane in the scalar body's order (so the
-// same bits; x - x == 0 is std::isfinite, roundscale towards -inf is std::floor); the
-// last few vertices go through the scalar body. One vertex at a time, projection took 3%
-// of the 1M-triangle torus's frame (the generic build's std::floor is a call into libm:
-// x86-64 has no rounding instruction before SSE4.1).
+// same bits; x - x == 0 is std::isfinite, roundscale towards -inf is std::floor). f[k]:
+// component k of the clip positions; o[m]: the records (X, Y, outcode, 0) of vertices m
+// and 4 + m, in its halves. One vertex at a time, projection took 3% of the 1M-triangle
+// torus's frame (the generic build's std::floor is a call into libm: x86-64 has no
+// rounding instruction before SSE4.1).
+__attribute__((target("avx512f,avx512dq,avx512vl"))) inline void project8(const v8f (&f)[4], const SetupParams& sp,
+                                                                        v8i (&o)[4]) {
+  const double sx = sp.vp_w * 0.5, sy = sp.vp_h * 0.5;
+  v8d d[4];
+  v8l finite = v8l{} - 1;
+  for (int k = 0; k < 4; ++k) {
+    finite &= __builtin_convertvector((f[k] - f[k]) == 0.0f, v8l);
+    d[k] = __builtin_convertvector(f[k], v8d);
+  }
+  const v8d x = d[0], y = d[1], z = d[2], w = d[3];
+  const v8d dist[kPlanes] = {z + w, w - z, x - sp.gx0 * w, sp.gx1 * w - x, y - sp.gy0 * w, sp.gy1 * w - y};
+  v8l code = {};
+  for (int p = 0; p < kPlanes; ++p) code |= (dist[p] < 0.0) & (int64_t(1) << p);
+  code = finite ? code : v8l{} + int64_t(kNonFinite);
+  // Inside every plane yet w = 0 is the eye point itself: not projectable.
+  code = (code == 0) & !(w > 0.0) ? v8l{} + int64_t(kNonFinite) : code;
+  const v8d xw = sp.vp_x + (x / w + 1.0) * sx, yw = sp.vp_y + (y / w + 1.0) * sy;
+  const v8d X = snap_lanes(xw), Y = snap_lanes(yw);
+  // Lanes that are not projected (an outcode) hold any value here: 0 below.
+  const v8i xi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(X)));
+  const v8i yi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(Y)));
+  const v8i ci = __builtin_convertvector(code, v8i);  // outcodes fit 32 bits
+  const v8i projected = ci == 0;
+  // What `cl ? {0, 0, cl} : {X, Y, 0}` wrote lane by lane, as records.
+  o[0] = projected & xi;
+  o[1] = projected & yi;
+  o[2] = ci;
+  o[3] = v8i{};
+  transpose4_blocks(o);
+}
+// The last few vertices go through the scalar body.
 __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_vertices_avx512(
     const float* pt, size_t begin, size_t end, const SetupParams& sp, WinVertex* win) {
-  typedef int32_t v8i __attribute__((vector_size(32)));
   const size_t stride = static_cast<size_t>(sp.stride);
-  const double sx = sp.vp_w * 0.5, sy = sp.vp_h * 0.5;
   size_t i = begin;
-  typedef float v4f __attribute__((vector_size(16)));
-  typedef int32_t v4i __attribute__((vector_size(16)));
   for (; i + 8 <= end; i += 8) {
     // Each vertex's clip position (x, y, z, w) one 16-byte load; vertex m and 4 + m in the
     // halves of f[m], transposed into f[k] = component k of vertices 0 ... 7. Copied lane by
@@ -505,31 +536,9 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
       f[m] = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
     }
     transpose4_blocks(f);
-    v8d d[4];
-    v8l finite = v8l{} - 1;
-    for (int k = 0; k < 4; ++k) {
-      finite &= __builtin_convertvector((f[k] - f[k]) == 0.0f, v8l);
-      d[k] = __builtin_convertvector(f[k], v8d);
-    }
-    const v8d x = d[0], y = d[1], z = d[2], w = d[3];
-    const v8d dist[kPlanes] = {z + w, w - z, x - sp.gx0 * w, sp.gx1 * w - x, y - sp.gy0 * w, sp.gy1 * w - y};
-    v8l code = {};
-    for (int p = 0; p < kPlanes; ++p) code |= (dist[p] < 0.0) & (int64_t(1) << p);
-    code = finite ? code : v8l{} + int64_t(kNonFinite);
-    // Inside every plane yet w = 0 is the eye point itself: not projectable.
-    code = (code == 0) & !(w > 0.0) ? v8l{} + int64_t(kNonFinite) : code;
-    const v8d xw = sp.vp_x + (x / w + 1.0) * sx, yw = sp.vp_y + (y / w + 1.0) * sy;
-    const v8d X = snap_lanes(xw), Y = snap_lanes(yw);
-    // Lanes that are not projected (an outcode) hold any value here: 0 below.
-    const v8i xi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(X)));
-    const v8i yi = reinterpret_cast<v8i>(_mm512_mask_cvttpd_epi32(_mm256_setzero_si256(), 0xFF, reinterpret_cast<__m512d>(Y)));
-    const v8i ci = __builtin_convertvector(code, v8i);  // outcodes fit 32 bits
-    const v8i projected = ci == 0;
-    // The records (X, Y, outcode, 0) of vertices m and 4 + m in the halves of o[m], then
-    // one 16-byte store each: what `cl ? {0, 0, cl} : {X, Y, 0}` wrote lane by lane.
-    v8i o[4] = {projected & xi, projected & yi, ci, v8i{}};
-    transpose4_blocks(o);
-    for (int m = 0; m < 4; ++m) {
+    v8i o[4];
+    project8(f, sp, o);
+    for (int m = 0; m < 4; ++m) {  // one 16-byte store per record
       const v4i a = __builtin_shufflevector(o[m], o[m], 0, 1, 2, 3), b = __builtin_shufflevector(o[m], o[m], 4, 5, 6, 7);
       std::memcpy(&win[i + m], &a, sizeof(a));
       std::memcpy(&win[i + 4 + m], &b, sizeof(b));
@@ -537,8 +546,27 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_ver
   }
   project_vertices_body(pt, i, end, sp, win);
 }
+// The vertices ids[0 .. n - 1], their clip positions in the lanes of c[0 .. 3].
+__attribute__((target("avx512f,avx512dq,avx512vl"))) XH_FLATTEN void project_lanes_avx512(
+    const float (&c)[4][16], const uint32_t* ids, int n, const SetupParams& sp, WinVertex* win) {
+  for (int h = 0; h < 2 && 8 * h < n; ++h) {
+    v8f f[4];
+    for (int k = 0; k < 4; ++k) std::memcpy(&f[k], c[k] + 8 * h, sizeof(v8f));
+    v8i o[4];
+    project8(f, sp, o);
+    for (int m = 0; m < 4; ++m) {
+      const v4i a = __builtin_shufflevector(o[m], o[m], 0, 1, 2, 3), b = __builtin_shufflevector(o[m], o[m], 4, 5, 6, 7);
+      if (8 * h + m < n) std::memcpy(&win[ids[8 * h + m]], &a, sizeof(a));
+      if (8 * h + 4 + m < n) std::memcpy(&win[ids[8 * h + 4 + m]], &b, sizeof(b));
+    }
+  }
+}
 
 }  // namespace
+
+void project_lanes(const float (&clip)[4][16], const uint32_t* ids, int n, const SetupParams& sp, WinVertex* win) {
+  project_lanes_avx512(clip, ids, n, sp, win);
+}
 
 void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
                       WinVertex* win) {
@@ -680,7 +708,6 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
                                                                                      TriagedLanes& out) {
   using simd_detail::v16i;
   typedef uint32_t v16u __attribute__((vector_size(64)));
-  typedef int32_t v8i __attribute__((vector_size(32)));
   const uint32_t all = g.n >= kSetupGroup ? 0xFFFFu : (1u << g.n) - 1u;
   // The corners' window positions and outcodes: each corner's record (X, Y, outcode,
   // unused) one 16-byte load, four of them to a register (corner 4b + m of the group in
@@ -689,7 +716,6 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
   // through the stack (144 loads and stores, then reloads that the stores cannot forward
   // to) was 40% of the triage on the 1M-triangle torus at 512x512.
-  typedef int32_t v4i __attribute__((vector_size(16)));
   v16i X[3], Y[3], code = {};
   for (int k = 0; k < 3; ++k) {
     v16i r[4];

@@ -193,6 +193,11 @@ inline constexpr uint32_t kNonFinite = 1u << 31;
 void project_vertices(const float* pt, size_t begin, size_t end, const SetupParams& sp,
                       WinVertex* win);
 
+// project_vertices of the vertices ids[0 .. n - 1] (n <= 16), whose clip positions are
+// lane i of clip[0 .. 3] (x, y, z, w): the same records, from the vertex stage, while it
+// still holds the positions (AVX-512 only: sp.wide).
+void project_lanes(const float (&clip)[4][16], const uint32_t* ids, int n, const SetupParams& sp, WinVertex* win);
+
 // Clips, sets up and bins one input triangle (post-transform vertices r0, r1, r2).
 // Appends 0..n SetupTris to `chunk`, in order, possibly later: a chunk's last pieces reach
 // its tris and bins at finish_chunk.

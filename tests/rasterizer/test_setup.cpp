@@ -5,9 +5,11 @@
 // setup_triangle does one triangle at a time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "rasterizer/setup.h"
@@ -162,7 +164,8 @@ TEST(Setup, PlaneBatchesGiveTheSameBitsOnEitherInstructionSet) {
 // in eight-vertex vectors (AVX-512) as one vertex at a time: ordinary vertices, ones on
 // the snapping's rounding boundaries, outside each clip plane and the guard band, with
 // w = 0 and w < 0, and with NaN and infinite coordinates; with varyings between the
-// positions (stride 7), over ranges that are not whole vectors.
+// positions (stride 7), over ranges that are not whole vectors; and so does the vertex
+// stage's projection of the lanes it shades (project_lanes).
 TEST(Setup, ProjectionGivesTheSameVerticesOnEitherInstructionSet) {
   if (!cpu_has_avx512()) {
     GTEST_SKIP() << "this processor has no AVX-512 (F, BW, DQ, VL): only the generic projection can run here";
@@ -212,6 +215,32 @@ TEST(Setup, ProjectionGivesTheSameVerticesOnEitherInstructionSet) {
         EXPECT_EQ(a[i].outcode, b[i].outcode) << "vertex " << i;
       }
     }
+  }
+  // The vertex stage's projection of the lanes it has shaded (project_lanes): groups of 1
+  // to 16 vertices in any order, each written where its id says and nothing else. The
+  // groups go last to first: a lane past a group's count written (from the zeros there)
+  // would overwrite a vertex of the next group, already right.
+  project_vertices(pt.data(), 0, kVertices, generic, a.data());
+  std::vector<uint32_t> order(kVertices);
+  for (int i = 0; i < kVertices; ++i) order[size_t(i)] = uint32_t(i);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<std::pair<size_t, int>> groups;  // first, count
+  for (size_t first = 0, n = 1; first < order.size(); first += n, n = n % 16 + 1) {
+    groups.emplace_back(first, int(std::min(n, order.size() - first)));
+  }
+  std::fill(b.begin(), b.end(), WinVertex{-7, -7, 7, 7});
+  for (auto g = groups.rbegin(); g != groups.rend(); ++g) {
+    const auto [first, lanes] = *g;
+    alignas(64) float clip[4][16] = {};
+    for (int l = 0; l < lanes; ++l) {
+      for (int k = 0; k < 4; ++k) clip[k][l] = pt[size_t(order[first + size_t(l)]) * kStride + size_t(k)];
+    }
+    project_lanes(clip, order.data() + first, lanes, wide, b.data());
+  }
+  for (int i = 0; i < kVertices; ++i) {
+    EXPECT_EQ(a[size_t(i)].X, b[size_t(i)].X) << "vertex " << i;
+    EXPECT_EQ(a[size_t(i)].Y, b[size_t(i)].Y) << "vertex " << i;
+    EXPECT_EQ(a[size_t(i)].outcode, b[size_t(i)].outcode) << "vertex " << i;
   }
   // Each kind of vertex occurred.
   int projected = 0, outside = 0, nonfinite = 0;
