@@ -295,19 +295,22 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void transp
 #undef XH_UNPACKLO
 }
 
-// Floats 0 ... F - 1 (F <= 16) of the first n lanes' records, from the rows f[0 .. F - 1]:
-// lane l's to dst + ids[l] * stride, one masked store each. Stored lane by lane, every float
-// was read back from the spilled rows and inserted into a vector: 208 loads and inserts
-// per 16 vertices of toon (13 floats each).
-template <int F>
+// The first n lanes' records of S floats, from the rows f[0 .. S - 1]: lane l's to
+// dst + ids[l] * stride, one masked store per 16 floats (rows 16 b ... 16 b + 15
+// transposed at a time). Stored lane by lane, every float was read back from the spilled
+// rows and inserted into a vector: 208 loads and inserts per 16 vertices of toon (13
+// floats each).
+template <int S>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void store_records_avx512(
     const vfloat* f, const uint32_t* ids, int n, float* dst, int stride) {
-  static_assert(F >= 1 && F <= 16);
-  __m512 r[16], out[16];
-  for (int c = 0; c < 16; ++c) r[c] = c < F ? reinterpret_cast<__m512>(f[c].v) : _mm512_setzero_ps();
-  transpose16_avx512(r, out);
-  const __mmask16 keep = static_cast<__mmask16>((1u << F) - 1u);
-  for (int l = 0; l < n; ++l) _mm512_mask_storeu_ps(dst + static_cast<size_t>(ids[l]) * stride, keep, out[l]);
+  for (int b = 0; b < S; b += 16) {
+    const int F = S - b < 16 ? S - b : 16;  // the floats of this block
+    __m512 r[16], out[16];
+    for (int c = 0; c < 16; ++c) r[c] = c < F ? reinterpret_cast<__m512>(f[b + c].v) : _mm512_setzero_ps();
+    transpose16_avx512(r, out);
+    const __mmask16 keep = static_cast<__mmask16>((1u << F) - 1u);
+    for (int l = 0; l < n; ++l) _mm512_mask_storeu_ps(dst + static_cast<size_t>(ids[l]) * stride + b, keep, out[l]);
+  }
 }
 
 // The records of 16 consecutive vertices v0 ... v0 + 15 (v0 a multiple of 16), S floats
@@ -323,9 +326,7 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void stream
                                                                                             uint32_t v0, float* pt) {
   static constexpr uint32_t kRun[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
   alignas(64) float run[16 * S];
-  [&]<int... B>(std::integer_sequence<int, B...>) {  // 16 floats of each record at a time
-    (store_records_avx512<(S - 16 * B < 16 ? S - 16 * B : 16)>(f + 16 * B, kRun, 16, run + 16 * B, S), ...);
-  }(std::make_integer_sequence<int, (S + 15) / 16>{});
+  store_records_avx512<S>(f, kRun, 16, run, S);
   float* dst = pt + static_cast<size_t>(v0) * S;
   for (int i = 0; i < S; ++i) _mm512_stream_ps(dst + 16 * i, _mm512_load_ps(run + 16 * i));
 }
@@ -363,10 +364,7 @@ XH_INLINE void shade_lanes(const P& prog, const typename P::template Attribs<vfl
       stream_run_avx512<4 + K>(f, ids[0], pt);
       return;
     }
-    [&]<int... B>(std::integer_sequence<int, B...>) {  // 16 floats at a time
-      (store_records_avx512<(4 + K - 16 * B < 16 ? 4 + K - 16 * B : 16)>(f + 16 * B, ids, n, pt + 16 * B, stride),
-       ...);
-    }(std::make_integer_sequence<int, (4 + K + 15) / 16>{});
+    store_records_avx512<4 + K>(f, ids, n, pt, stride);
   } else {
     for (int l = 0; l < n; ++l) {
       float* dst = pt + static_cast<size_t>(ids[l]) * stride;
