@@ -447,6 +447,57 @@ struct OneTri {
   XH_INLINE vint prim_id() const { return vint(static_cast<int32_t>(t.prim_id)); }
 };
 
+// OneTri's lanes made once for all the blocks of a large triangle (raster_triangle's loop
+// over its blocks) and read from memory by each whole block: OneTri made its 40-odd
+// broadcasts (and their +0) for every block again, more than stay in registers across the
+// loop. The same values, so the same bits. 6k torus at 1080p, 2 threads: toon 2.98 / 3.02
+// -> 2.80 / 2.86 ms, rim 2.62 / 2.65 -> 2.39 / 2.43, Gooch 2.82 / 2.88 -> 2.65 / 2.67; the
+// teapot's large triangles are few (0-2%). (Made at a triangle's first whole block
+// instead, the check in the loop lost most of that; made only for triangles of large
+// boxes, a third inlined copy of shade_block lost all of it.) Not for programs that take
+// derivatives (kBatchQuads: hatching), whose costly sampling hides the broadcasts and
+// whose frames got 1-4% slower with it.
+template <int K>
+struct BroadcastTri {
+  const SetupTri& t;
+  vfloat o[2], zp[3], a1p[3], a2p[3], qp[3], w[2];
+  vfloat f[3][K > 0 ? K : 1];  // f0, d1, d2
+  vmask front_;
+  vint prim_;
+  XH_INLINE explicit BroadcastTri(const OneTri<K>& one) : t(one.t) {
+    o[0] = one.ox();
+    o[1] = one.oy();
+    for (int i = 0; i < 3; ++i) {
+      zp[i] = one.z(i);
+      a1p[i] = one.a1(i);
+      a2p[i] = one.a2(i);
+      qp[i] = one.q(i);
+    }
+    w[0] = one.w1();
+    w[1] = one.w2();
+    for (int k = 0; k < K; ++k) {
+      f[0][k] = one.f0(k);
+      f[1][k] = one.d1(k);
+      f[2][k] = one.d2(k);
+    }
+    front_ = one.front();
+    prim_ = one.prim_id();
+  }
+  XH_INLINE vfloat ox() const { return o[0]; }
+  XH_INLINE vfloat oy() const { return o[1]; }
+  XH_INLINE vfloat z(int i) const { return zp[i]; }
+  XH_INLINE vfloat a1(int i) const { return a1p[i]; }
+  XH_INLINE vfloat a2(int i) const { return a2p[i]; }
+  XH_INLINE vfloat q(int i) const { return qp[i]; }
+  XH_INLINE vfloat w1() const { return w[0]; }
+  XH_INLINE vfloat w2() const { return w[1]; }
+  XH_INLINE vfloat f0(int k) const { return f[0][k]; }
+  XH_INLINE vfloat d1(int k) const { return f[1][k]; }
+  XH_INLINE vfloat d2(int k) const { return f[2][k]; }
+  XH_INLINE vmask front() const { return front_; }
+  XH_INLINE vint prim_id() const { return prim_; }
+};
+
 // Shades one group of 16 lanes at `place` (a 4x4 block, a QuadBatch or a PixelPack's
 // lanes) with coverage `cov` (bit i = lane i), of the triangle or triangles `tri` (OneTri,
 // PackedTris). A PixelPack's lanes have passed the early depth test already, and their
@@ -1076,10 +1127,12 @@ inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
 
 // What becomes of a block of triangle t with coverage `cov` (after the edge tests): its
 // pixels wait in the pack, its partly covered quads in the batch, or it is shaded.
-template <class P, bool Scalar, bool Wide, int K>
+// `Whole`: what a whole block reads of the triangle (OneTri, or the caller's BroadcastTri
+// `whole`).
+template <class P, bool Scalar, bool Wide, int K, class Whole = OneTri<K>>
 XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri& t, const TriVaryings<K>& tv,
                             int bx, int by, uint32_t cov, RasterCounters& counters,
-                            PackFor<P, Scalar, Wide>& pack, QuadBatch& batch) {
+                            PackFor<P, Scalar, Wide>& pack, QuadBatch& batch, const Whole* whole = nullptr) {
   if constexpr (kPackPixels<P, Scalar>) {
     // A partly covered block's pixels wait in the pack, past the early depth test
     // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
@@ -1109,7 +1162,11 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
       return;
     }
   }
-  shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
+  if constexpr (std::is_same_v<Whole, OneTri<K>>) {
+    shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
+  } else {
+    shade_block<P, Scalar, Wide>(job, prog, *whole, BlockPlace{bx, by}, cov, counters);
+  }
 }
 
 // A triangle's last, partly filled quad batch (kBatchQuads).
@@ -1224,6 +1281,9 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   }
 
   const TriVaryings<K> tv = make_varyings<P>(job, t);
+  // The reference path keeps OneTri (tracing reads its triangle).
+  using Whole = std::conditional_t<Scalar || kBatchQuads<P, Scalar>, OneTri<K>, BroadcastTri<K>>;
+  const Whole whole(OneTri<K>{t, tv});
 
   // Spans of each edge function over a block's 16 samples, for whole-block
   // accept/reject at the corners; `narrow` when every partial block's values fit 32 bits.
@@ -1277,7 +1337,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       }
       if (cov && partial) cov &= lane_bits<Wide>(vmask(inside));
       if (!cov) continue;
-      raster_block<P, Scalar, Wide>(job, prog, t, tv, bx, by, cov, counters, pack, batch);
+      raster_block<P, Scalar, Wide, K, Whole>(job, prog, t, tv, bx, by, cov, counters, pack, batch, &whole);
     }
   }
   finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
