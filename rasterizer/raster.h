@@ -158,6 +158,7 @@ struct QuadBatch {
   int qx[4] = {}, qy[4] = {};  // lower-left pixel of slot s's quad; unused slots repeat slot 0
   int n = 0;                   // slots in use
   uint32_t covered = 0;        // coverage of the slots, in their lanes
+  bool tested = false;         // its quads pass the early depth test before they are added (raster_block)
   XH_INLINE static int first_lane(int s) { return 2 * (s & 1) + 8 * (s >> 1); }
   // Adds the quad whose lower-left lane is `lane` (covered_quads) of the block at
   // (bx, by) with coverage block_cov; true when the batch is full.
@@ -498,18 +499,24 @@ struct BroadcastTri {
   XH_INLINE vint prim_id() const { return prim_; }
 };
 
+// Whether the depth test of P's fragments may come first (GL 4.5 §14.9.4): its fragment
+// stage neither discards nor writes depth.
+template <class P>
+inline constexpr bool kEarlyDepth = !program_discards<P>() && !program_writes_depth<P>();
+
 // Shades one group of 16 lanes at `place` (a 4x4 block, a QuadBatch or a PixelPack's
 // lanes) with coverage `cov` (bit i = lane i), of the triangle or triangles `tri` (OneTri,
 // PackedTris). A PixelPack's lanes have passed the early depth test already, and their
-// helper lanes were counted when they were packed.
+// helper lanes were counted when they were packed; `tested`: the lanes `cov` of a block or
+// a QuadBatch have passed it already (raster_block).
 template <class P, bool Scalar, bool Wide, class Place, class Tri>
 XH_INLINE void shade_block(const RasterJob& job, const P& prog, const Tri& tri, const Place& place, uint32_t cov,
-                           RasterCounters& counters) {
+                           RasterCounters& counters, bool tested = false) {
   using V = fragment_varyings_t<P, vfloat>;
   using Vs = fragment_varyings_t<P, float>;
   constexpr int K = float_count<fragment_in<P>::template type>();
   constexpr int N = program_outputs<P>();
-  constexpr bool early = !program_discards<P>() && !program_writes_depth<P>();
+  constexpr bool early = kEarlyDepth<P>;
   const DrawState& st = *job.state;
 
   const vfloat fx = place.fx(), fy = place.fy();
@@ -558,7 +565,7 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const Tri& tri, 
     trace_block(*job.trace, job.trace_draw, bt);
   };
   if constexpr (early && !Place::packed) {
-    if (job.depth_test) {
+    if (job.depth_test && !tested) {
       cov = early_depth_test<Wide>(job, place, z, cov, counters);
       if (!cov) {
         if (traced) trace(0, 0, 0, nullptr, nullptr);
@@ -819,24 +826,25 @@ template <class P, bool Scalar, class Place>
 __attribute__((noinline)) XH_FLATTEN void shade_block_generic(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
-    RasterCounters& counters) {
+    RasterCounters& counters, bool tested) {
   shade_block<P, Scalar, false>(job, prog, OneTri<float_count<fragment_in<P>::template type>()>{t, tv}, place, cov,
-                                counters);
+                                counters, tested);
 }
 template <class P, bool Scalar, class Place>
 __attribute__((noinline, target("avx512f,avx512bw,avx512dq,avx512vl"))) XH_FLATTEN void shade_block_avx512(
     const RasterJob& job, const P& prog, const SetupTri& t,
     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv, const Place& place, uint32_t cov,
-    RasterCounters& counters) {
+    RasterCounters& counters, bool tested) {
   shade_block<P, Scalar, true>(job, prog, OneTri<float_count<fragment_in<P>::template type>()>{t, tv}, place, cov,
-                               counters);
+                               counters, tested);
 }
 template <class P, bool Scalar, bool Wide, class Place>
 XH_INLINE void shade_block_outlined(const RasterJob& job, const P& prog, const SetupTri& t,
                                     const TriVaryings<float_count<fragment_in<P>::template type>()>& tv,
-                                    const Place& place, uint32_t cov, RasterCounters& counters) {
-  if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, place, cov, counters);
-  else shade_block_generic<P, Scalar>(job, prog, t, tv, place, cov, counters);
+                                    const Place& place, uint32_t cov, RasterCounters& counters,
+                                    bool tested = false) {
+  if constexpr (Wide) shade_block_avx512<P, Scalar>(job, prog, t, tv, place, cov, counters, tested);
+  else shade_block_generic<P, Scalar>(job, prog, t, tv, place, cov, counters, tested);
 }
 
 // ---- Pixel packing (fast path, programs without derivatives) ----
@@ -880,8 +888,7 @@ inline constexpr size_t kPackTileMinCostly = 64;
 template <class P>
 inline constexpr size_t kPackTileMinFor = program_costly_fragment<P>() ? kPackTileMinCostly : kPackTileMin;
 template <class P, bool Scalar>
-inline constexpr bool kPackPixels = !Scalar && !program_uses_derivatives<P>() && !program_discards<P>() &&
-                                    !program_writes_depth<P>() && !is_post_pass<P>;
+inline constexpr bool kPackPixels = !Scalar && !program_uses_derivatives<P>() && kEarlyDepth<P> && !is_post_pass<P>;
 
 // AVX-512 gather and masked scatter of 32-bit texels at offsets idx (in texels; an image
 // has fewer than 2^31). Not always_inline, with the target: flatten inlines them into the
@@ -1150,12 +1157,29 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
     }
     if (pack.overlaps(bx, by, cov)) pack.flush();
   }
+  bool tested = false;  // whether the lanes `cov` have passed the early depth test
   if constexpr (kBatchQuads<P, Scalar>) {
+    // In a batch.tested triangle, the block's early depth test comes before its quads are
+    // batched, so that a quad none of whose pixels pass takes no slot: hidden surfaces (the
+    // teapot's inside, drawn after its outside) are not shaded. The same results as
+    // testing the batch: its quads are this triangle's, which never overlap, and it is
+    // shaded before the triangle's next block is tested. A quad with some pixels that pass
+    // is shaded whole, the others as its helpers, as it would be in its block.
+    if constexpr (kEarlyDepth<P>) {
+      if (batch.tested) {
+        const BlockPlace place{bx, by};
+        const OneTri<K> one{t, tv};
+        const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
+        cov = early_depth_test<Wide>(job, place, z, cov, counters);
+        if (!cov) return;
+        tested = true;
+      }
+    }
     const uint32_t quads = covered_quads(cov);
     if (quads != 0x0505u) {
       for (uint32_t m = quads; m; m &= m - 1) {
         if (batch.add(bx, by, __builtin_ctz(m), cov)) {
-          shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
+          shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters, batch.tested);
           batch.clear();
         }
       }
@@ -1163,9 +1187,9 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
     }
   }
   if constexpr (std::is_same_v<Whole, OneTri<K>>) {
-    shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters);
+    shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters, tested);
   } else {
-    shade_block<P, Scalar, Wide>(job, prog, *whole, BlockPlace{bx, by}, cov, counters);
+    shade_block<P, Scalar, Wide>(job, prog, *whole, BlockPlace{bx, by}, cov, counters, tested);
   }
 }
 
@@ -1176,7 +1200,8 @@ XH_INLINE void finish_batch(const RasterJob& job, const P& prog, const SetupTri&
   if constexpr (kBatchQuads<P, Scalar>) {
     if (batch.n > 0) {
       batch.pad();
-      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters);
+      // Its quads passed the early depth test in raster_block, where one applies.
+      shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters, batch.tested);
     }
   }
 }
@@ -1260,8 +1285,16 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
   // The fast path of a sampling program gathers the quads of blocks the triangle covers
-  // only in part, four at a time (kBatchQuads).
+  // only in part, four at a time (kBatchQuads). Their early depth test comes first once the
+  // tile has rejected a fragment: where nothing is hidden, testing each block cost more
+  // than testing each batch (hatching on the 6k torus at 2 threads, 6.00 / 5.98 -> 6.14 /
+  // 6.07 ms at 1080p with every triangle tested first), while the teapot, whose inside is
+  // hidden, gained (4.30 / 4.29 -> 4.07 / 4.06 ms). Decided per triangle: a batch is one
+  // triangle's.
   [[maybe_unused]] QuadBatch batch;
+  if constexpr (kBatchQuads<P, Scalar> && kEarlyDepth<P>) {
+    batch.tested = job.depth_test && counters.early_depth_rejects > 0;
+  }
 
   const int bx0 = x0 & ~3, by0 = y0 & ~3;
   uint32_t small[16];

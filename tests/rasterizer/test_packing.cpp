@@ -66,6 +66,23 @@ std::vector<ProbeVertex> crowd(int n, bool mixed) {
   return v;
 }
 
+// The probes' targets, cleared: colour (to `background`), ids, an rgba32f output and depth.
+struct Targets {
+  Texture color, ids, hdr, depth;
+  Framebuffer fb;
+  Targets(int w, int h, glm::vec4 background)
+      : color(Format::rgba8, w, h), ids(Format::r32ui, w, h), hdr(Format::rgba32f, w, h), depth(Format::depth32f, w, h) {
+    color.clear(background);
+    ids.clear_uint(0);
+    hdr.clear(glm::vec4(0.0f));
+    depth.clear_depth(1.0f);
+    fb.color[0] = &color;
+    fb.color[1] = &ids;
+    fb.color[2] = &hdr;
+    fb.depth = &depth;
+  }
+};
+
 struct Result {
   uint64_t color = 0, ids = 0, hdr = 0, depth = 0;
   DrawStats stats;
@@ -78,23 +95,15 @@ Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex
   Renderer r(threads);
   r.set_shading_path(path);
   r.set_isa(isa);
-  Texture color(Format::rgba8, w, h), ids(Format::r32ui, w, h), hdr(Format::rgba32f, w, h), depth(Format::depth32f, w, h);
-  color.clear(glm::vec4(0.2f, 0.4f, 0.6f, 1.0f));
-  ids.clear_uint(0);
-  hdr.clear(glm::vec4(0.0f));
-  depth.clear_depth(1.0f);
-  Framebuffer fb;
-  fb.color[0] = &color;
-  fb.color[1] = &ids;
-  fb.color[2] = &hdr;
-  fb.depth = &depth;
+  Targets t(w, h, glm::vec4(0.2f, 0.4f, 0.6f, 1.0f));
+  const Texture &color = t.color, &ids = t.ids, &hdr = t.hdr, &depth = t.depth;
   DrawState s;
   s.viewport = {0, 0, w, h};
   s.depth_test = true;
   s.depth_func = CompareFunc::lequal;
   s.blend[0] = BlendState::alpha();  // order-dependent: over is not commutative
   s.blend[2] = BlendState::alpha();
-  draw(r, s, fb, Probe{}, v);
+  draw(r, s, t.fb, Probe{}, v);
   Result res{hash(color), hash(ids), hash(hdr), hash(depth), r.last_draw(), 0};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) res.lit += ids.texels<uint32_t>()[size_t(y) * ids.pitch() + x] != 0;
@@ -167,6 +176,72 @@ TEST(PixelPacking, CostlyFragmentStagesPackTilesOfFewerPrimitives) {
 TEST(QuadBatching, CrowdedSmallTrianglesWithDerivativesGiveTheReferenceBytes) {
   expect_reference_bytes<QuadProbe>(false, 0.9);
   expect_reference_bytes<QuadProbe>(true, 0.9);
+}
+
+// Once a tile has rejected a fragment, a quad none of whose pixels pass the early depth
+// test takes no slot of a batch (raster.h raster_block). A strip of two long,
+// two-pixel-high triangles (every block of them partly covered) is drawn in front of a
+// comb of occluders, and behind it, where the comb hides every other column of quads:
+// behind, the visible quads fill about half the batches. A square hidden behind the comb
+// is drawn first, so the tile has rejected fragments. Both give the reference path's bytes
+// and counters.
+TEST(QuadBatching, HiddenQuadsTakeNoSlot) {
+  const int w = 64, h = 32;
+  // The rectangle of pixels [x0, x1) x [y0, y1) at depth z, as two triangles.
+  auto rect = [](std::vector<ProbeVertex>& v, float x0, float y0, float x1, float y1, float z) {
+    auto at = [&](float x, float y) {
+      ProbeVertex p;
+      p.position = tvec4<float>(x / 32.0f - 1.0f, y / 16.0f - 1.0f, z, 1.0f);
+      p.color = tvec4<float>(x / 64.0f, y / 32.0f, 0.5f, 1.0f);
+      return p;
+    };
+    for (const auto& [x, y] : {std::pair{x0, y0}, {x1, y0}, {x1, y1}, {x0, y0}, {x1, y1}, {x0, y1}}) v.push_back(at(x, y));
+  };
+  std::vector<ProbeVertex> comb;
+  for (int k = 0; k < 16; ++k) rect(comb, 4.0f * float(k), 0.0f, 4.0f * float(k) + 2.0f, 32.0f, 0.0f);
+  struct Out {
+    uint64_t color, ids, depth;
+    DrawStats strip;
+  };
+  auto frame = [&](ShadingPath path, Isa isa, float strip_z) {
+    Renderer r(2);
+    r.set_shading_path(path);
+    r.set_isa(isa);
+    Targets t(w, h, glm::vec4(0.0f));
+    DrawState s;
+    s.viewport = {0, 0, w, h};
+    s.depth_test = true;
+    draw(r, s, t.fb, QuadProbe{}, comb);
+    std::vector<ProbeVertex> strip;
+    rect(strip, 0.0f, 0.0f, 2.0f, 2.0f, 0.9f);  // hidden
+    rect(strip, 0.0f, 8.0f, 64.0f, 10.0f, strip_z);
+    draw(r, s, t.fb, QuadProbe{}, strip);
+    return Out{hash(t.color), hash(t.ids), hash(t.depth), r.last_draw()};
+  };
+  uint64_t groups[2] = {};
+  for (int behind = 0; behind < 2; ++behind) {
+    const float z = behind ? 0.5f : -0.5f;
+    const Out ref = frame(ShadingPath::scalar, Isa::generic, z);
+    for (Isa isa : {Isa::generic, Isa::automatic}) {
+      const Out fast = frame(ShadingPath::simd, isa, z);
+      const std::string what = std::string(behind ? "behind" : "in front of") + " the comb, " +
+                               (isa == Isa::generic ? "generic" : "automatic") + " build";
+      EXPECT_EQ(fast.color, ref.color) << what;
+      EXPECT_EQ(fast.ids, ref.ids) << what;
+      EXPECT_EQ(fast.depth, ref.depth) << what;
+      EXPECT_EQ(fast.strip.fragments, ref.strip.fragments) << what;
+      EXPECT_EQ(fast.strip.helper_fragments, ref.strip.helper_fragments) << what;
+      EXPECT_EQ(fast.strip.early_depth_rejects, ref.strip.early_depth_rejects) << what;
+      EXPECT_EQ(fast.strip.fragments_written, ref.strip.fragments_written) << what;
+      groups[behind] = fast.strip.blocks;
+    }
+    // The strip covers 128 pixels: in front, all are shaded; behind, the comb hides half.
+    // The square's 4 are hidden.
+    EXPECT_EQ(ref.strip.fragments, behind ? 64u : 128u);
+    EXPECT_EQ(ref.strip.early_depth_rejects, behind ? 68u : 4u);
+  }
+  EXPECT_GE(groups[0], 8u) << "the strip's quads filled too few batches to tell";
+  EXPECT_LE(groups[1] * 10, groups[0] * 6) << groups[1] << " groups behind the comb against " << groups[0] << " in front";
 }
 
 }  // namespace
