@@ -1134,21 +1134,28 @@ inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
 
 // What becomes of a block of triangle t with coverage `cov` (after the edge tests): its
 // pixels wait in the pack, its partly covered quads in the batch, or it is shaded.
-// `Whole`: what a whole block reads of the triangle (OneTri, or the caller's BroadcastTri
-// `whole`).
-template <class P, bool Scalar, bool Wide, int K, class Whole = OneTri<K>>
+// The early depth test of the lanes `cov` of triangle t's block at `place`, before it is
+// shaded (the pack's and the batches' blocks). The lanes that pass.
+template <bool Wide, int K>
+XH_INLINE uint32_t early_depth_test_block(const RasterJob& job, const SetupTri& t, const TriVaryings<K>& tv,
+                                          const BlockPlace& place, uint32_t cov, RasterCounters& counters) {
+  const OneTri<K> one{t, tv};
+  const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
+  return early_depth_test<Wide>(job, place, z, cov, counters);
+}
+
+// `whole`: what a whole block reads of the triangle (OneTri, or a BroadcastTri).
+template <class P, bool Scalar, bool Wide, int K, class Whole>
 XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri& t, const TriVaryings<K>& tv,
-                            int bx, int by, uint32_t cov, RasterCounters& counters,
-                            PackFor<P, Scalar, Wide>& pack, QuadBatch& batch, const Whole* whole = nullptr) {
+                            const Whole& whole, int bx, int by, uint32_t cov, RasterCounters& counters,
+                            PackFor<P, Scalar, Wide>& pack, QuadBatch& batch) {
+  const BlockPlace place{bx, by};
   if constexpr (kPackPixels<P, Scalar>) {
     // A partly covered block's pixels wait in the pack, past the early depth test
     // (PixelPack); a whole block is shaded at once, after the pixels it would cover.
-    const BlockPlace place{bx, by};
     if (__builtin_popcount(cov) <= pack.most) {
       if (job.depth_test) {
-        const OneTri<K> one{t, tv};
-        const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
-        cov = early_depth_test<Wide>(job, place, z, cov, counters);
+        cov = early_depth_test_block<Wide>(job, t, tv, place, cov, counters);
         if (!cov) return;
       }
       counters.helpers += __builtin_popcount(helper_lanes(cov) & place.area(*job.sp));
@@ -1157,7 +1164,6 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
     }
     if (pack.overlaps(bx, by, cov)) pack.flush();
   }
-  bool tested = false;  // whether the lanes `cov` have passed the early depth test
   if constexpr (kBatchQuads<P, Scalar>) {
     // In a batch.tested triangle, the block's early depth test comes before its quads are
     // batched, so that a quad none of whose pixels pass takes no slot: hidden surfaces (the
@@ -1167,12 +1173,8 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
     // is shaded whole, the others as its helpers, as it would be in its block.
     if constexpr (kEarlyDepth<P>) {
       if (batch.tested) {
-        const BlockPlace place{bx, by};
-        const OneTri<K> one{t, tv};
-        const vfloat z = window_depth<Wide>(one, place.fx() - one.ox(), place.fy() - one.oy());
-        cov = early_depth_test<Wide>(job, place, z, cov, counters);
+        cov = early_depth_test_block<Wide>(job, t, tv, place, cov, counters);
         if (!cov) return;
-        tested = true;
       }
     }
     const uint32_t quads = covered_quads(cov);
@@ -1186,11 +1188,8 @@ XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri&
       return;
     }
   }
-  if constexpr (std::is_same_v<Whole, OneTri<K>>) {
-    shade_block<P, Scalar, Wide>(job, prog, OneTri<K>{t, tv}, BlockPlace{bx, by}, cov, counters, tested);
-  } else {
-    shade_block<P, Scalar, Wide>(job, prog, *whole, BlockPlace{bx, by}, cov, counters, tested);
-  }
+  // batch.tested: its lanes passed the test above (never set for other programs).
+  shade_block<P, Scalar, Wide>(job, prog, whole, place, cov, counters, batch.tested);
 }
 
 // A triangle's last, partly filled quad batch (kBatchQuads).
@@ -1200,7 +1199,7 @@ XH_INLINE void finish_batch(const RasterJob& job, const P& prog, const SetupTri&
   if constexpr (kBatchQuads<P, Scalar>) {
     if (batch.n > 0) {
       batch.pad();
-      // Its quads passed the early depth test in raster_block, where one applies.
+      // batch.tested: its quads passed the early depth test in raster_block.
       shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, batch, batch.covered, counters, batch.tested);
     }
   }
@@ -1306,7 +1305,9 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
     int j = 0;
     for (int by = by0; by <= y1; by += 4) {
       for (int bx = bx0; bx <= x1; bx += 4, ++j) {
-        if (small[j]) raster_block<P, Scalar, Wide>(job, prog, t, tv, bx, by, small[j], counters, pack, batch);
+        if (small[j]) {
+          raster_block<P, Scalar, Wide>(job, prog, t, tv, OneTri<K>{t, tv}, bx, by, small[j], counters, pack, batch);
+        }
       }
     }
     finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
@@ -1370,7 +1371,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
       }
       if (cov && partial) cov &= lane_bits<Wide>(vmask(inside));
       if (!cov) continue;
-      raster_block<P, Scalar, Wide, K, Whole>(job, prog, t, tv, bx, by, cov, counters, pack, batch, &whole);
+      raster_block<P, Scalar, Wide>(job, prog, t, tv, whole, bx, by, cov, counters, pack, batch);
     }
   }
   finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
