@@ -1215,10 +1215,12 @@ XH_INLINE void lane_steps(const SetupTri& t, simd_detail::v16i (&step)[3]) {
 }
 
 // Coverage of a triangle whose pixels [x0, x1] x [y0, y1] lie in the 4x4 blocks from
-// (bx0, by0) (a box of at most 16 x 16 pixels), one mask per block of the box in raster
-// order, where every edge value over those 16x16 pixel centres fits 32 bits; false where
-// one may not (a large triangle's corner in this tile). Whether any block is covered is
-// `any`. The common case of a dense mesh (about 95% of the 100k torus's triangles at
+// (bx0, by0) (a box of at most 16 x 16 pixels), where every edge value over those 16x16
+// pixel centres fits 32 bits: cov[4 r + c] is the mask of the block in row r and column c
+// of the box, and bit 4 r + c of `blocks` says whether it is covered at all (so the caller
+// walks the covered blocks in raster order by their bits: a branch per block on its mask
+// mispredicted, a 13-pixel triangle touching some four blocks of its box's one to nine).
+// False where a value may not fit (a large triangle's corner in this tile). The common case of a dense mesh (about 95% of the 100k torus's triangles at
 // 1080p, nearly all of the 1M torus's): the block loop's whole-block accept and reject,
 // branches on each edge at each block, mispredict there; three edge tests without
 // branches cost less. They give the same masks: a sample is inside iff all three values
@@ -1227,7 +1229,7 @@ XH_INLINE void lane_steps(const SetupTri& t, simd_detail::v16i (&step)[3]) {
 // sample outside it passes the edge tests and the blocks need no clip to it.
 template <bool Wide>
 XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1, bool own_box,
-                              uint32_t cov[16], bool& any) {
+                              uint32_t cov[16], uint32_t& blocks) {
   using simd_detail::v16i;
   // A triangle whose whole box is one pixel covers it: setup keeps a triangle with a box
   // of up to kSmallBox centres only if one of them is inside (setup.cpp finish_piece, or
@@ -1235,7 +1237,7 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
   // (frame 11.98 -> 11.61 ms on 2 threads without the edge tests).
   if (t.x0 == t.x1 && t.y0 == t.y1) {
     cov[0] = 1u << ((y0 - by0) * 4 + (x0 - bx0));
-    any = true;
+    blocks = 1;
     return true;
   }
   const int64_t sx = pixel_centre(bx0), sy = pixel_centre(by0);
@@ -1250,19 +1252,18 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
   }
   v16i step[3];
   lane_steps(t, step);
-  uint32_t all = 0;
-  int j = 0;
-  for (int by = by0; by <= y1; by += 4) {
-    for (int bx = bx0; bx <= x1; bx += 4, ++j) {
+  blocks = 0;
+  for (int r = 0, by = by0; by <= y1; by += 4, ++r) {
+    for (int c = 0, bx = bx0; bx <= x1; bx += 4, ++c) {
       const int32_t ox = (bx - bx0) * kSubpixels, oy = (by - by0) * kSubpixels;
       v16i any_out = v16i{};
       for (int k = 0; k < 3; ++k) any_out |= vint(e[k] + t.A[k] * ox + t.B[k] * oy).v + step[k];
       const uint32_t rect = own_box ? 0xFFFFu : rect_mask(bx, by, x0, y0, x1, y1);
+      const int j = 4 * r + c;
       cov[j] = rect & ~lane_bits<Wide>(vmask(any_out < 0));
-      all |= cov[j];
+      blocks |= uint32_t(cov[j] != 0) << j;
     }
   }
-  any = all != 0;
   return true;
 }
 
@@ -1297,18 +1298,15 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
 
   const int bx0 = x0 & ~3, by0 = y0 & ~3;
   uint32_t small[16];
-  bool any = false;
+  uint32_t blocks = 0;
   if (x1 - bx0 < 16 && y1 - by0 < 16 &&
-      small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, unclipped_box(t, *job.sp, rx0, ry0, rx1, ry1), small, any)) {
-    if (!any) return;  // its varyings unread
+      small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, unclipped_box(t, *job.sp, rx0, ry0, rx1, ry1), small, blocks)) {
+    if (!blocks) return;  // its varyings unread
     const TriVaryings<K> tv = make_varyings<P>(job, t);
-    int j = 0;
-    for (int by = by0; by <= y1; by += 4) {
-      for (int bx = bx0; bx <= x1; bx += 4, ++j) {
-        if (small[j]) {
-          raster_block<P, Scalar, Wide>(job, prog, t, tv, OneTri<K>{t, tv}, bx, by, small[j], counters, pack, batch);
-        }
-      }
+    for (uint32_t m = blocks; m; m &= m - 1) {  // raster order: row by row, lowest bit first
+      const int j = __builtin_ctz(m);
+      raster_block<P, Scalar, Wide>(job, prog, t, tv, OneTri<K>{t, tv}, bx0 + 4 * (j & 3), by0 + 4 * (j >> 2), small[j],
+                                    counters, pack, batch);
     }
     finish_batch<P, Scalar, Wide>(job, prog, t, tv, batch, counters);
     return;
