@@ -999,21 +999,23 @@ struct PixelPack {
   // The pixels `cov` of the block at (bx, by), of triangle t, depth-tested already.
   XH_INLINE void add(const SetupTri& t, const TriVaryings<K>& tv, int bx, int by, uint32_t cov) {
     if (overlaps(bx, by, cov)) flush();
-    const int count = __builtin_popcount(cov);
     if constexpr (Wide) {
-      if (n + count <= kLanes) {  // all in this group: whole vectors, no loop per lane
-        if (last != &t) new_slot(t, tv);
-        using simd_detail::v16i;
-        const v16i x = vint(bx).v + __builtin_convertvector(kLaneX, v16i);
-        const v16i y = vint(by).v + __builtin_convertvector(kLaneY, v16i);
-        compress_avx512(px + n, cov, x);
-        compress_avx512(py + n, cov, y);
-        const v16i s = vint(slots - 1).v;
-        std::memcpy(slot + n, &s, sizeof(s));  // lanes past n + count are overwritten or unused
-        n += count;
-        for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
-        return;
-      }
+      // Whole vectors, no loop per lane: the block's lanes go in from lane n (the arrays
+      // have room for 32), and a group that fills is shaded at once, the lanes past it
+      // moved down to start the next. (Filled lane by lane, the one block of each group
+      // that did not fit cost a loop with a branch per pixel.)
+      if (last != &t) new_slot(t, tv);
+      using simd_detail::v16i;
+      const v16i x = vint(bx).v + __builtin_convertvector(kLaneX, v16i);
+      const v16i y = vint(by).v + __builtin_convertvector(kLaneY, v16i);
+      compress_avx512(px + n, cov, x);
+      compress_avx512(py + n, cov, y);
+      const v16i s = vint(slots - 1).v;
+      std::memcpy(slot + n, &s, sizeof(s));  // lanes past the block's are overwritten or unused
+      n += __builtin_popcount(cov);
+      for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
+      if (n >= kLanes) flush_full(t, tv, bx, by, cov);
+      return;
     }
     for (uint32_t m = cov; m; m &= m - 1) {
       if (n == kLanes) flush();
@@ -1047,6 +1049,27 @@ struct PixelPack {
       put(kF0 + k, tv.f0[k]);
       put(kD1 + k, tv.d1[k]);
       put(kD2 + k, tv.d2[k]);
+    }
+  }
+  // Shades the first 16 waiting pixels, once add has put the pixels `cov` of t's block at
+  // (bx, by) in from lane n - popcount(cov): those past lane 15 (the block's last ones)
+  // wait on, in the next group.
+  XH_INLINE void flush_full(const SetupTri& t, const TriVaryings<K>& tv, int bx, int by, uint32_t cov) {
+    const int rest = n - kLanes;
+    // The block's lanes are in lane order: those that wait are its pixels from the one in
+    // lane 16 up.
+    const uint32_t waiting = rest > 0 ? cov & ~((1u << ((py[kLanes] - by) * 4 + (px[kLanes] - bx))) - 1u) : 0u;
+    shade_pack<P, Wide>(*this, 0xFFFFu);
+    for (int i = 0; i < kLanes; ++i) pending[py[i] - ty0] = 0;  // the shaded pixels' rows
+    n = slots = 0;
+    last = nullptr;
+    if (rest > 0) {
+      new_slot(t, tv);
+      std::memcpy(px, px + kLanes, sizeof(int32_t) * kLanes);
+      std::memcpy(py, py + kLanes, sizeof(int32_t) * kLanes);
+      std::memset(slot, 0, sizeof(int32_t) * kLanes);
+      n = rest;
+      for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(waiting >> 4 * j & 0xFu) << (bx - tx0);
     }
   }
   // Shades the waiting pixels.
