@@ -1243,13 +1243,14 @@ XH_INLINE void lane_steps(const SetupTri& t, simd_detail::v16i (&step)[3]) {
 // of the box, and bit 4 r + c of `blocks` says whether it is covered at all (so the caller
 // walks the covered blocks in raster order by their bits: a branch per block on its mask
 // mispredicted, a 13-pixel triangle touching some four blocks of its box's one to nine).
-// False where a value may not fit (a large triangle's corner in this tile). The common case of a dense mesh (about 95% of the 100k torus's triangles at
-// 1080p, nearly all of the 1M torus's): the block loop's whole-block accept and reject,
-// branches on each edge at each block, mispredict there; three edge tests without
-// branches cost less. They give the same masks: a sample is inside iff all three values
-// are >= 0, iff their OR is. `own_box`: [x0, x1] x [y0, y1] is the triangle's box as
-// setup made it, cut neither by the tile nor by the render area (unclipped_box), so no
-// sample outside it passes the edge tests and the blocks need no clip to it.
+// False where a value may not fit (a large triangle's corner in this tile). The common
+// case of a dense mesh (about 95% of the 100k torus's triangles at 1080p, nearly all of
+// the 1M torus's): the block loop's whole-block accept and reject, branches on each edge
+// at each block, mispredict there; three edge tests without branches cost less. They give
+// the same masks: a sample is inside iff all three values are >= 0, iff their OR is.
+// `own_box`: [x0, x1] x [y0, y1] is the triangle's box as setup made it, cut neither by
+// the tile nor by the render area (unclipped_box), so no sample outside it passes the
+// edge tests and the blocks need no clip to it.
 template <bool Wide>
 XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y0, int x1, int y1, bool own_box,
                               uint32_t cov[16], uint32_t& blocks) {
