@@ -1013,7 +1013,7 @@ struct PixelPack {
       const v16i s = vint(slots - 1).v;
       std::memcpy(slot + n, &s, sizeof(s));  // lanes past the block's are overwritten or unused
       n += __builtin_popcount(cov);
-      for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
+      mark_pending(bx, by, cov);
       if (n >= kLanes) flush_full(t, tv, bx, by, cov);
       return;
     }
@@ -1051,6 +1051,10 @@ struct PixelPack {
       put(kD2 + k, tv.d2[k]);
     }
   }
+  // The pixels `cov` of the block at (bx, by) are waiting.
+  XH_INLINE void mark_pending(int bx, int by, uint32_t cov) {
+    for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
+  }
   // Shades the first 16 waiting pixels, once add has put the pixels `cov` of t's block at
   // (bx, by) in from lane n - popcount(cov): those past lane 15 (the block's last ones)
   // wait on, in the next group.
@@ -1059,17 +1063,15 @@ struct PixelPack {
     // The block's lanes are in lane order: those that wait are its pixels from the one in
     // lane 16 up.
     const uint32_t waiting = rest > 0 ? cov & ~((1u << ((py[kLanes] - by) * 4 + (px[kLanes] - bx))) - 1u) : 0u;
-    shade_pack<P, Wide>(*this, 0xFFFFu);
-    for (int i = 0; i < kLanes; ++i) pending[py[i] - ty0] = 0;  // the shaded pixels' rows
-    n = slots = 0;
-    last = nullptr;
+    n = kLanes;
+    flush();  // clears the pending rows of the block's waiting pixels too: marked again below
     if (rest > 0) {
       new_slot(t, tv);
       std::memcpy(px, px + kLanes, sizeof(int32_t) * kLanes);
       std::memcpy(py, py + kLanes, sizeof(int32_t) * kLanes);
       std::memset(slot, 0, sizeof(int32_t) * kLanes);
       n = rest;
-      for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(waiting >> 4 * j & 0xFu) << (bx - tx0);
+      mark_pending(bx, by, waiting);
     }
   }
   // Shades the waiting pixels.
@@ -1155,8 +1157,6 @@ using PackFor = std::conditional_t<kPackPixels<P, Scalar>, PixelPack<P, Wide>, N
 template <class P, bool Scalar>
 inline constexpr bool kBatchQuads = !Scalar && program_uses_derivatives<P>();
 
-// What becomes of a block of triangle t with coverage `cov` (after the edge tests): its
-// pixels wait in the pack, its partly covered quads in the batch, or it is shaded.
 // The early depth test of the lanes `cov` of triangle t's block at `place`, before it is
 // shaded (the pack's and the batches' blocks). The lanes that pass.
 template <bool Wide, int K>
@@ -1167,6 +1167,8 @@ XH_INLINE uint32_t early_depth_test_block(const RasterJob& job, const SetupTri& 
   return early_depth_test<Wide>(job, place, z, cov, counters);
 }
 
+// What becomes of a block of triangle t with coverage `cov` (after the edge tests): its
+// pixels wait in the pack, its partly covered quads in the batch, or it is shaded.
 // `whole`: what a whole block reads of the triangle (OneTri, or a BroadcastTri).
 template <class P, bool Scalar, bool Wide, int K, class Whole>
 XH_INLINE void raster_block(const RasterJob& job, const P& prog, const SetupTri& t, const TriVaryings<K>& tv,
