@@ -407,6 +407,12 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void deinte
 // with the current value's bits in every lane). A dense mesh's vertices are nearly all
 // referenced, so nearly every group is such a run: the per-lane copies into
 // StagedVertices and then into lanes were half of the 1M-triangle torus's vertex stage.
+// Each array is read kRunsAhead groups ahead too (request_lines): the attributes of a dense
+// mesh come from memory (12 MB for the 1M-triangle torus, between frames that move some
+// 90 MB), and half of that torus's vertex-stage samples sat on the first load of each
+// group. Toon at 512x512, 2 threads: vertex stage 2.09-2.35 -> 1.49-1.54 ms (2 to 12
+// groups ahead all alike), frame 11.3-12.0 -> 10.6-11.1 ms.
+inline constexpr int kRunsAhead = 6;
 template <class A>
 XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst, uint32_t v0, vfloat* ia) {
   constexpr int KA = VertexArrays<A>::kFloats;
@@ -414,6 +420,10 @@ XH_INLINE void consecutive_lanes(const VertexArrays<A>& va, const vfloat* konst,
   for (int a = 0; a < va.arrays(); ++a) {
     const typename VertexArrays<A>::Array& ar = va.array_at(a);
     const float* src = ar.data + static_cast<size_t>(v0) * static_cast<size_t>(ar.floats);
+    // A group's elements are 64 F bytes (F cache lines); those kRunsAhead groups on are
+    // requested now (addresses as integers: past the array's end near its last group).
+    const uintptr_t ahead = reinterpret_cast<uintptr_t>(src) + uintptr_t(kRunsAhead) * 64 * uintptr_t(ar.floats);
+    raster_detail::request_lines<false>(ahead, ahead + 64 * uintptr_t(ar.floats) - 1);
     switch (ar.floats) {
       case 1: deinterleave_avx512<1>(src, ia + ar.first); break;
       case 2: deinterleave_avx512<2>(src, ia + ar.first); break;
