@@ -31,6 +31,40 @@ template <class F> void clear_bands(ThreadPool& pool, const Texture& t, F f) {
     f(b, std::min(rows, b + kClearBand));
   });
 }
+
+// 16 elements of an index list from idx, widened to 32 bits.
+template <class I>
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline __m512i load16_avx512(const I* idx) {
+  // The masked forms with every lane set: the plain ones' undefined source draws GCC 12's
+  // -Wuninitialized from inside its header.
+  if constexpr (sizeof(I) == 4) return _mm512_loadu_si512(idx);
+  else if constexpr (sizeof(I) == 2) return _mm512_maskz_cvtepu16_epi32(0xFFFF, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)));
+  else return _mm512_maskz_cvtepu8_epi32(0xFFFF, _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx)));
+}
+// The group of the 16 triangles p0 ... p0 + 15 of a list of separate triangles, corner k of
+// triangle p at idx[3 p + k], gl_PrimitiveID p: its 48 indices read as three vectors and
+// spread with two-source permutes (as the vertex stage's deinterleave_avx512), instead of
+// 48 loads and stores one by one. The 1M-triangle torus (toon), setup on one thread at
+// 512x512 10.5-11.1 -> 9.4-9.9 ms; on two 5.26-5.49 -> 4.74-4.98 ms, and 7.71-7.89 ->
+// 7.22-7.40 ms at 1080p.
+template <class I>
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void corners_avx512(const I* idx, size_t p0,
+                                                                                  TriangleGroup& g) {
+  const I* src = idx + 3 * p0;
+  const __m512i a0 = load16_avx512(src), a1 = load16_avx512(src + 16), a2 = load16_avx512(src + 32);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (int k = 0; k < 3; ++k) {
+    // Element 3 l + k of the 48: below 32 in a0, a1; from 32 on in a2, at 3 l + k - 32
+    // (the permutes take the index mod 32).
+    const __m512i at = _mm512_add_epi32(_mm512_mullo_epi32(lane, _mm512_set1_epi32(3)), _mm512_set1_epi32(k));
+    const __mmask16 high = _mm512_cmpge_epi32_mask(at, _mm512_set1_epi32(32));
+    const __m512i v = _mm512_mask_blend_epi32(high, _mm512_permutex2var_epi32(a0, at, a1),
+                                              _mm512_permutex2var_epi32(a2, at, a2));
+    _mm512_storeu_si512(g.r[k], v);
+  }
+  _mm512_storeu_si512(g.id, _mm512_add_epi32(lane, _mm512_set1_epi32(static_cast<int>(static_cast<uint32_t>(p0)))));
+  g.n = kSetupGroup;
+}
 }  // namespace
 
 void Renderer::clear(Texture& t, const glm::vec4& color) {
@@ -161,10 +195,10 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
     // Vertex ids of the primitives' corners: read through a loop per form of the list (and
     // per index type), not through VertexSource::at's switch per corner (4% of the
     // 1M-triangle torus's frame).
-    auto each = [&](auto&& setup) {  // setup(p, gl_PrimitiveID) for the chunk's primitives
-      for (size_t p = b; p < e; ++p) setup(p, list.ids ? list.ids[p] : static_cast<uint32_t>(p));
+    auto each = [&](auto&& setup, size_t from) {  // setup(p, gl_PrimitiveID) for primitives [from, e)
+      for (size_t p = from; p < e; ++p) setup(p, list.ids ? list.ids[p] : static_cast<uint32_t>(p));
     };
-    auto triangles = [&](auto vertex) {  // in groups (setup_triangles)
+    auto triangles = [&](auto vertex, size_t from) {  // in groups (setup_triangles)
       TriangleGroup g;
       each([&](size_t p, uint32_t id) {
         for (int k = 0; k < 3; ++k) g.r[k][g.n] = vertex(3 * p + k);
@@ -173,24 +207,36 @@ void Renderer::setup_phase(const PrimitiveList& list, const float* pt, size_t vl
           setup_triangles(pt, win, g, sp, chunk);
           g.n = 0;
         }
-      });
+      }, from);
       if (g.n > 0) setup_triangles(pt, win, g, sp, chunk);
     };
     switch (list.cls) {
       case PrimitiveClass::triangles:
         if (list.verts) {
-          triangles([v = list.verts](size_t i) { return v[i]; });
+          triangles([v = list.verts](size_t i) { return v[i]; }, b);
         } else if (!list.src->indices) {
-          triangles([f = list.src->first](size_t i) { return static_cast<uint32_t>(f + i); });
+          triangles([f = list.src->first](size_t i) { return static_cast<uint32_t>(f + i); }, b);
         } else {
-          list.src->indices->visit([&](auto idx) { triangles([idx](size_t i) { return static_cast<uint32_t>(idx[i]); }); });
+          list.src->indices->visit([&](auto idx) {
+            size_t from = b;
+            // Whole groups of 16 at once (corners_avx512), the rest below. gl_PrimitiveID is
+            // the triangle's number: only the geometry stage's list has ids, and it has verts.
+            if (sp.wide) {
+              TriangleGroup g;
+              for (; from + kSetupGroup <= e; from += kSetupGroup) {
+                corners_avx512(idx, from, g);
+                setup_triangles(pt, win, g, sp, chunk);
+              }
+            }
+            triangles([idx](size_t i) { return static_cast<uint32_t>(idx[i]); }, from);
+          });
         }
         break;
       case PrimitiveClass::lines:
-        each([&](size_t p, uint32_t id) { setup_line(pt, win, list.verts[2 * p], list.verts[2 * p + 1], id, sp, chunk); });
+        each([&](size_t p, uint32_t id) { setup_line(pt, win, list.verts[2 * p], list.verts[2 * p + 1], id, sp, chunk); }, b);
         break;
       case PrimitiveClass::points:
-        each([&](size_t p, uint32_t id) { setup_point(pt, win, list.verts[p], id, sp, chunk); });
+        each([&](size_t p, uint32_t id) { setup_point(pt, win, list.verts[p], id, sp, chunk); }, b);
         break;
     }
     finish_chunk(sp, chunk);

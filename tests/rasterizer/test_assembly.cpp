@@ -4,7 +4,10 @@
 // exactly once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "tests/rasterizer/helpers.h"
@@ -125,6 +128,73 @@ TEST(Assembly, EveryIndexTypeDrawsTheSame) {
     EXPECT_EQ(prims[0], prims[2]) << "mode " << int(mode);
     EXPECT_EQ(prims[2], mode == Topology::triangle_strip ? 14u : 16u / vertices_per_primitive(mode, false));
   }
+}
+
+// A list of separate triangles is read in groups of 16 (on AVX-512, whole vectors of
+// indices: renderer.cpp corners_avx512), the rest of each setup chunk one by one. 420
+// triangles of a 16 x 15 grid in a shuffled order, with 8-, 16- and 32-bit indices (the
+// wider ones above 255, into a copy of the grid further along the vertex array), must
+// draw exactly what the same triangles drawn as arrays draw: every pixel once (count) and
+// by the same gl_PrimitiveID, on either instruction set and 1 or 2 threads.
+TEST(Assembly, IndexedTriangleListsOfEveryTypeDrawAsTheArraysDo) {
+  constexpr int kW = 16, kH = 15;
+  constexpr uint32_t kBase = 300;  // the copy the 16- and 32-bit indices use
+  std::vector<CountVertex> verts(kBase + kW * kH);
+  for (int j = 0; j < kH; ++j) {
+    for (int i = 0; i < kW; ++i) {
+      const CountVertex v = pv(-0.93f + 1.86f * i / (kW - 1) + 0.01f * (j % 3), -0.91f + 1.82f * j / (kH - 1));
+      verts[j * kW + i] = v;
+      verts[kBase + j * kW + i] = v;
+    }
+  }
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (int j = 0; j + 1 < kH; ++j) {
+    for (int i = 0; i + 1 < kW; ++i) {
+      const uint32_t a = j * kW + i, b = a + 1, c = a + kW, d = c + 1;
+      tris.push_back({a, b, d});
+      tris.push_back({a, d, c});
+    }
+  }
+  std::mt19937 rng(420);
+  std::shuffle(tris.begin(), tris.end(), rng);
+  for (auto& t : tris) std::rotate(t.begin(), t.begin() + rng() % 3, t.end());
+  ASSERT_EQ(tris.size(), 420u);  // 26 groups of 16 and 4 over
+  std::vector<CountVertex> expanded;
+  std::vector<uint8_t> i8;
+  std::vector<uint16_t> i16;
+  std::vector<uint32_t> i32;
+  for (const auto& t : tris) {
+    for (uint32_t v : t) {
+      expanded.push_back(verts[v]);
+      i8.push_back(static_cast<uint8_t>(v));
+      i16.push_back(static_cast<uint16_t>(kBase + v));
+      i32.push_back(kBase + v);
+    }
+  }
+  std::vector<Isa> isas = {Isa::generic};
+  if (cpu_has_avx512()) isas.push_back(Isa::avx512);
+  else std::printf("note: this processor has no AVX-512; only the generic build is compared\n");
+  Renderer ref(1);
+  ref.set_isa(Isa::generic);
+  CountTarget want(96, 96);
+  draw(ref, want.state, want.fb, CountProgram{}, expanded);
+  ASSERT_EQ(ref.last_draw().primitives_in, 420u);
+  for (int threads : {1, 2}) {
+    for (Isa isa : isas) {
+      Renderer r(threads);
+      r.set_isa(isa);
+      for (const IndexBuffer& ib : {make_ib(i8), make_ib(i16), make_ib(i32)}) {
+        CountTarget t(96, 96);
+        r.draw_elements(t.state, t.fb, CountProgram{}, std::span<const CountVertex>(verts), Topology::triangles, ib);
+        const char* what = isa == Isa::generic ? "generic" : "avx512";
+        EXPECT_EQ(r.last_draw().primitives_in, 420u) << what;
+        EXPECT_EQ(hash(t.count), hash(want.count)) << what << ", " << threads << " threads, index type " << int(ib.type);
+        EXPECT_EQ(hash(t.id), hash(want.id)) << what << ", " << threads << " threads, index type " << int(ib.type);
+      }
+    }
+  }
+  // Every pixel inside the grid drawn exactly once (a shared edge is drawn by one side).
+  EXPECT_EQ(want.at(48, 48), 1.0f);
 }
 
 TEST(Assembly, EachReferencedVertexIsShadedOnce) {
