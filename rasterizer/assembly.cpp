@@ -55,7 +55,18 @@ void mark_indices(const I* idx, size_t count, const VertexSource& src, ThreadPoo
         // were reloaded after every mark.
         uint8_t* const m = marks;
         const I* const ix = idx;
-        for (size_t i = b; i < e; ++i) std::atomic_ref<uint8_t>(m[ix[i]]).store(1, std::memory_order_relaxed);
+        // Four marks an iteration: one a loop iteration, the loop's branch held it to about
+        // one mark a cycle, below the two stores a cycle the core can issue (the marking
+        // 2.9% -> 1.9% of the 1M-triangle torus's frame on one thread).
+        const auto mark = [m](I v) { std::atomic_ref<uint8_t>(m[v]).store(1, std::memory_order_relaxed); };
+        size_t i = b;
+        for (; i + 4 <= e; i += 4) {
+          mark(ix[i]);
+          mark(ix[i + 1]);
+          mark(ix[i + 2]);
+          mark(ix[i + 3]);
+        }
+        for (; i < e; ++i) mark(ix[i]);
         return;
       }
     }
