@@ -47,10 +47,17 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline __m512i loa
 // 48 loads and stores one by one. The 1M-triangle torus (toon), setup on one thread at
 // 512x512 10.5-11.1 -> 9.4-9.9 ms; on two 5.26-5.49 -> 4.74-4.98 ms, and 7.71-7.89 ->
 // 7.22-7.40 ms at 1080p.
+constexpr size_t kGroupsAhead = 8;
 template <class I>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void corners_avx512(const I* idx, size_t p0,
                                                                                   TriangleGroup& g) {
   const I* src = idx + 3 * p0;
+  // The indices come from memory (those of the 1M-triangle torus, 12 MB, were last read
+  // before the vertex stage): the group kGroupsAhead on is requested now (addresses as
+  // integers: past the list's end near its last group). This function's share of that
+  // torus's frame at 512x512 on one thread 2.5% -> 1.0%.
+  const uintptr_t ahead = reinterpret_cast<uintptr_t>(src) + uintptr_t(kGroupsAhead) * 48 * sizeof(I);
+  raster_detail::request_lines<false>(ahead, ahead + 48 * sizeof(I) - 1);
   const __m512i a0 = load16_avx512(src), a1 = load16_avx512(src + 16), a2 = load16_avx512(src + 32);
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   for (int k = 0; k < 3; ++k) {
