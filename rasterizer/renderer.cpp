@@ -41,13 +41,13 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline __m512i loa
   else if constexpr (sizeof(I) == 2) return _mm512_maskz_cvtepu16_epi32(0xFFFF, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)));
   else return _mm512_maskz_cvtepu8_epi32(0xFFFF, _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx)));
 }
+constexpr size_t kGroupsAhead = 8;  // how far ahead corners_avx512 requests its indices
 // The group of the 16 triangles p0 ... p0 + 15 of a list of separate triangles, corner k of
 // triangle p at idx[3 p + k], gl_PrimitiveID p: its 48 indices read as three vectors and
 // spread with two-source permutes (as the vertex stage's deinterleave_avx512), instead of
 // 48 loads and stores one by one. The 1M-triangle torus (toon), setup on one thread at
 // 512x512 10.5-11.1 -> 9.4-9.9 ms; on two 5.26-5.49 -> 4.74-4.98 ms, and 7.71-7.89 ->
 // 7.22-7.40 ms at 1080p.
-constexpr size_t kGroupsAhead = 8;
 template <class I>
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) void corners_avx512(const I* idx, size_t p0,
                                                                                   TriangleGroup& g) {
