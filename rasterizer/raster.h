@@ -981,7 +981,11 @@ struct PixelPack {
   alignas(64) float tab[kRows][kLanes] = {};
   // Twice the lanes: add writes whole vectors from lane n.
   alignas(64) int32_t px[2 * kLanes] = {}, py[2 * kLanes] = {}, slot[2 * kLanes] = {};
-  uint64_t pending[kTileSize] = {};  // the waiting pixels: bit x - tx0 of row y - ty0
+  // The waiting pixels, per 4x4 block of the tile: bit i is lane i of block (bx - tx0,
+  // by - ty0) / 4, as in `cov`. (Kept as a bit row per pixel row, every mark and overlap
+  // test took four shifts and read-modify-writes of 64-bit rows: 8% of the tile function's
+  // samples on the 100k-triangle torus at 1080p.)
+  uint16_t pending[kTileSize / 4][kTileSize / 4] = {};
   int most = kPackMost;              // blocks with at most this many pixels are packed (0: none)
   int n = 0, slots = 0;              // lanes and triangles in use
   const SetupTri* last = nullptr;    // the triangle in slot slots - 1
@@ -991,10 +995,7 @@ struct PixelPack {
 
   // Whether a pixel of `cov` in the block at (bx, by) is waiting.
   XH_INLINE bool overlaps(int bx, int by, uint32_t cov) const {
-    if (n == 0) return false;
-    uint64_t hit = 0;
-    for (int j = 0; j < 4; ++j) hit |= pending[by - ty0 + j] >> (bx - tx0) & (cov >> 4 * j & 0xFu);
-    return hit != 0;
+    return n != 0 && (block_pending(bx, by) & cov) != 0;
   }
   // The pixels `cov` of the block at (bx, by), of triangle t, depth-tested already.
   XH_INLINE void add(const SetupTri& t, const TriVaryings<K>& tv, int bx, int by, uint32_t cov) {
@@ -1026,7 +1027,7 @@ struct PixelPack {
       py[n] = y;
       slot[n] = slots - 1;
       ++n;
-      pending[y - ty0] |= uint64_t(1) << (x - tx0);
+      block_pending(x, y) |= static_cast<uint16_t>(1u << i);
     }
   }
   XH_INLINE void new_slot(const SetupTri& t, const TriVaryings<K>& tv) {
@@ -1052,9 +1053,10 @@ struct PixelPack {
     }
   }
   // The pixels `cov` of the block at (bx, by) are waiting.
-  XH_INLINE void mark_pending(int bx, int by, uint32_t cov) {
-    for (int j = 0; j < 4; ++j) pending[by - ty0 + j] |= uint64_t(cov >> 4 * j & 0xFu) << (bx - tx0);
-  }
+  XH_INLINE void mark_pending(int bx, int by, uint32_t cov) { block_pending(bx, by) |= static_cast<uint16_t>(cov); }
+  // The waiting pixels of the block that holds pixel (x, y).
+  XH_INLINE uint16_t& block_pending(int x, int y) { return pending[(y - ty0) >> 2][(x - tx0) >> 2]; }
+  XH_INLINE uint16_t block_pending(int x, int y) const { return pending[(y - ty0) >> 2][(x - tx0) >> 2]; }
   // Shades the first 16 waiting pixels, once add has put the pixels `cov` of t's block at
   // (bx, by) in from lane n - popcount(cov): those past lane 15 (the block's last ones)
   // wait on, in the next group.
@@ -1064,7 +1066,7 @@ struct PixelPack {
     // lane 16 up.
     const uint32_t waiting = rest > 0 ? cov & ~((1u << ((py[kLanes] - by) * 4 + (px[kLanes] - bx))) - 1u) : 0u;
     n = kLanes;
-    flush();  // clears the pending rows of the block's waiting pixels too: marked again below
+    flush();  // clears the pending block of the waiting pixels too: marked again below
     if (rest > 0) {
       new_slot(t, tv);
       std::memcpy(px, px + kLanes, sizeof(int32_t) * kLanes);
@@ -1083,7 +1085,7 @@ struct PixelPack {
       slot[i] = 0;
     }
     shade_pack<P, Wide>(*this, n == kLanes ? 0xFFFFu : (1u << n) - 1u);
-    for (int i = 0; i < n; ++i) pending[py[i] - ty0] = 0;  // the waiting pixels' rows
+    for (int i = 0; i < n; ++i) block_pending(px[i], py[i]) = 0;  // the waiting pixels' blocks
     n = slots = 0;
     last = nullptr;
   }
