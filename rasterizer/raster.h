@@ -143,6 +143,10 @@ struct BlockPlace {
   template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov) const {
     store_block(img + static_cast<size_t>(by) * pitch + bx, pitch, v, cov);
   }
+  // store, where `old` is what the block holds now (loaded already): not loaded again.
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov, W old) const {
+    store_rows(img + static_cast<size_t>(by) * pitch + bx, pitch, select(vmask::from_bits(cov), v, old).v);
+  }
 };
 
 // Up to four 2x2 quads of one triangle, from blocks it covers only in part (an edge's
@@ -413,7 +417,10 @@ XH_INLINE uint32_t early_depth_test(const RasterJob& job, const Place& place, vf
   const vfloat d = place.load(depth, dpitch);
   const uint32_t pass = lane_bits<Wide>(depth_compare(job.state->depth_func, z, d)) & cov;
   counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
-  if (pass && job.state->depth_write) place.store(depth, dpitch, z, pass);
+  if (pass && job.state->depth_write) {
+    if constexpr (std::is_same_v<Place, BlockPlace>) place.store(depth, dpitch, z, pass, d);  // d: still the block's
+    else place.store(depth, dpitch, z, pass);
+  }
   return pass;
 }
 
