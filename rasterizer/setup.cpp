@@ -716,15 +716,22 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
   // through the stack (144 loads and stores, then reloads that the stores cannot forward
   // to) was 40% of the triage on the 1M-triangle torus at 512x512.
+  // A group of fewer than 16 (a chunk's last) reads its first corners in the lanes past
+  // its end, from a copy: the full groups' loads take no test each.
+  const uint32_t(*corner)[kSetupGroup] = g.r;
+  alignas(64) uint32_t padded[3][kSetupGroup];
+  if (g.n < kSetupGroup) {
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < kSetupGroup; ++i) padded[k][i] = g.r[k][i < g.n ? i : 0];
+    }
+    corner = padded;
+  }
   v16i X[3], Y[3], code = {};
   for (int k = 0; k < 3; ++k) {
     v16i r[4];
     for (int m = 0; m < 4; ++m) {
       v4i q[4];
-      for (int b = 0; b < 4; ++b) {
-        const int i = 4 * b + m;
-        std::memcpy(&q[b], &win[g.r[k][i < g.n ? i : 0]], sizeof(v4i));
-      }
+      for (int b = 0; b < 4; ++b) std::memcpy(&q[b], &win[corner[k][4 * b + m]], sizeof(v4i));
       const v8i lo = __builtin_shufflevector(q[0], q[1], 0, 1, 2, 3, 4, 5, 6, 7);
       const v8i hi = __builtin_shufflevector(q[2], q[3], 0, 1, 2, 3, 4, 5, 6, 7);
       r[m] = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
