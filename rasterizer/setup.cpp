@@ -709,13 +709,6 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
   using simd_detail::v16i;
   typedef uint32_t v16u __attribute__((vector_size(64)));
   const uint32_t all = g.n >= kSetupGroup ? 0xFFFFu : (1u << g.n) - 1u;
-  // The corners' window positions and outcodes: each corner's record (X, Y, outcode,
-  // unused) one 16-byte load, four of them to a register (corner 4b + m of the group in
-  // 128-bit block b of register m), then a 4x4 transpose within the blocks gives X, Y and
-  // the outcode of corners 0 ... 15 in lane order. AVX-512 gathers of the same took 6 ns
-  // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
-  // through the stack (144 loads and stores, then reloads that the stores cannot forward
-  // to) was 40% of the triage on the 1M-triangle torus at 512x512.
   // A group of fewer than 16 (a chunk's last) reads its first corners in the lanes past
   // its end, from a copy: the full groups' loads take no test each.
   const uint32_t(*corner)[kSetupGroup] = g.r;
@@ -726,6 +719,13 @@ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) uint32_t triage_av
     }
     corner = padded;
   }
+  // The corners' window positions and outcodes: each corner's record (X, Y, outcode,
+  // unused) one 16-byte load, four of them to a register (corner 4b + m of the group in
+  // 128-bit block b of register m), then a 4x4 transpose within the blocks gives X, Y and
+  // the outcode of corners 0 ... 15 in lane order. AVX-512 gathers of the same took 6 ns
+  // each on the Zen 5 machines we measure on, nine per group; copying them lane by lane
+  // through the stack (144 loads and stores, then reloads that the stores cannot forward
+  // to) was 40% of the triage on the 1M-triangle torus at 512x512.
   v16i X[3], Y[3], code = {};
   for (int k = 0; k < 3; ++k) {
     v16i r[4];
