@@ -236,7 +236,11 @@ struct QuadBatch {
   }
   // Unused slots are not written: they alias slot 0's texels.
   template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov) const {
-    if (cov != 0xFFFFu) v = select(vmask::from_bits(cov), v, load(img, pitch));
+    store(img, pitch, v, cov, cov == 0xFFFFu ? v : load(img, pitch));
+  }
+  // store, where `old` is what the quads hold now (load): not loaded again.
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W v, uint32_t cov, W old) const {
+    v = select(vmask::from_bits(cov), v, old);
     typedef std::remove_reference_t<decltype(v.v[0])> L;
     typedef L v2 __attribute__((vector_size(8)));
     // Each block row's two halves: slot s's row j is half s & 1 of row 2 (s >> 1) + j.
@@ -417,10 +421,7 @@ XH_INLINE uint32_t early_depth_test(const RasterJob& job, const Place& place, vf
   const vfloat d = place.load(depth, dpitch);
   const uint32_t pass = lane_bits<Wide>(depth_compare(job.state->depth_func, z, d)) & cov;
   counters.early_depth_rejects += __builtin_popcount(cov & ~pass);
-  if (pass && job.state->depth_write) {
-    if constexpr (std::is_same_v<Place, BlockPlace>) place.store(depth, dpitch, z, pass, d);  // d: still the block's
-    else place.store(depth, dpitch, z, pass);
-  }
+  if (pass && job.state->depth_write) place.store(depth, dpitch, z, pass, d);  // d: what the texels still hold
   return pass;
 }
 
@@ -953,6 +954,10 @@ struct PackPlace {
     }
     if constexpr (std::is_same_v<E, float>) return vfloat(reinterpret_cast<simd_detail::v16f>(v));
     else return vint(v);
+  }
+  // What the lanes held (`old`) is not needed: only the lanes `cov` are scattered.
+  template <class E, class W> XH_INLINE void store(E* img, int pitch, W w, uint32_t cov, W /*old*/) const {
+    store(img, pitch, w, cov);
   }
   template <class E, class W> XH_INLINE void store(E* img, int pitch, W w, uint32_t cov) const {
     static_assert(sizeof(E) == 4 && sizeof(w.v) == 64);
