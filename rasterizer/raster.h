@@ -998,6 +998,10 @@ struct PixelPack {
   // test took four shifts and read-modify-writes of 64-bit rows: 8% of the tile function's
   // samples on the 100k-triangle torus at 1080p.)
   uint16_t pending[kTileSize / 4][kTileSize / 4] = {};
+  // The blocks of `pending` marked since the last flush, which clears them (one per block
+  // added, a few a group: the pixels' 16 blocks, one by one, cost more).
+  uint16_t* marked[2 * kLanes] = {};
+  int num_marked = 0;
   int most = kPackMost;              // blocks with at most this many pixels are packed (0: none)
   int n = 0, slots = 0;              // lanes and triangles in use
   const SetupTri* last = nullptr;    // the triangle in slot slots - 1
@@ -1039,7 +1043,7 @@ struct PixelPack {
       py[n] = y;
       slot[n] = slots - 1;
       ++n;
-      block_pending(x, y) |= static_cast<uint16_t>(1u << i);
+      mark_pending(x & ~3, y & ~3, 1u << i);
     }
   }
   XH_INLINE void new_slot(const SetupTri& t, const TriVaryings<K>& tv) {
@@ -1065,7 +1069,11 @@ struct PixelPack {
     }
   }
   // The pixels `cov` of the block at (bx, by) are waiting.
-  XH_INLINE void mark_pending(int bx, int by, uint32_t cov) { block_pending(bx, by) |= static_cast<uint16_t>(cov); }
+  XH_INLINE void mark_pending(int bx, int by, uint32_t cov) {
+    uint16_t& b = block_pending(bx, by);
+    b |= static_cast<uint16_t>(cov);
+    marked[num_marked++] = &b;
+  }
   // The waiting pixels of the block that holds pixel (x, y).
   XH_INLINE uint16_t& block_pending(int x, int y) { return pending[(y - ty0) >> 2][(x - tx0) >> 2]; }
   XH_INLINE uint16_t block_pending(int x, int y) const { return pending[(y - ty0) >> 2][(x - tx0) >> 2]; }
@@ -1097,7 +1105,8 @@ struct PixelPack {
       slot[i] = 0;
     }
     shade_pack<P, Wide>(*this, n == kLanes ? 0xFFFFu : (1u << n) - 1u);
-    for (int i = 0; i < n; ++i) block_pending(px[i], py[i]) = 0;  // the waiting pixels' blocks
+    for (int i = 0; i < num_marked; ++i) *marked[i] = 0;  // the waiting pixels' blocks
+    num_marked = 0;
     n = slots = 0;
     last = nullptr;
   }
@@ -1292,15 +1301,22 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
   }
   v16i step[3];
   lane_steps(t, step);
+  // The lanes of each block column and block row inside [x0, x1] x [y0, y1] (rect_mask,
+  // split): once per triangle, not per block (rect_mask in the loop was 5% of the tile
+  // function's samples on the 100k torus at 1080p, where a triangle touches four blocks).
+  uint32_t column[4], row[4];
+  for (int i = 0; i < 4; ++i) {
+    column[i] = own_box ? 0xFFFFu : bit_span(x0 - bx0 - 4 * i, x1 - bx0 - 4 * i + 1, 1) * 0x1111u;
+    row[i] = own_box ? 0xFFFFu : bit_span(y0 - by0 - 4 * i, y1 - by0 - 4 * i + 1, 4);
+  }
   blocks = 0;
   for (int r = 0, by = by0; by <= y1; by += 4, ++r) {
     for (int c = 0, bx = bx0; bx <= x1; bx += 4, ++c) {
       const int32_t ox = (bx - bx0) * kSubpixels, oy = (by - by0) * kSubpixels;
       v16i any_out = v16i{};
       for (int k = 0; k < 3; ++k) any_out |= vint(e[k] + t.A[k] * ox + t.B[k] * oy).v + step[k];
-      const uint32_t rect = own_box ? 0xFFFFu : rect_mask(bx, by, x0, y0, x1, y1);
       const int j = 4 * r + c;
-      cov[j] = rect & ~lane_bits<Wide>(vmask(any_out < 0));
+      cov[j] = column[c] & row[r] & ~lane_bits<Wide>(vmask(any_out < 0));
       blocks |= uint32_t(cov[j] != 0) << j;
     }
   }
