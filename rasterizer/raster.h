@@ -706,8 +706,22 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const Tri& tri, 
   if (traced) trace(shaded, kept, cov, trace_vary, trace_colors);
 }
 
+// f0, d1 and d2 of make_varyings for the n <= 16 varyings of vertices a, b and c, three
+// vectors each (AVX-512, masked to the n): `flat` has bit k for each flat varying k (f0 =
+// pv[k] = c[k], d1 = d2 = +0). The same IEEE subtractions as the scalar loop, so the same
+// bits. (The scalar loop, 27 loads, subtractions and stores a triangle for toon's nine,
+// was 3.5% of the tile function's samples on the 100k torus at 1080p.)
+__attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void vary_planes_avx512(
+    const float* a, const float* b, const float* c, int n, uint32_t flat, float* f0, float* d1, float* d2) {
+  const __mmask16 m = static_cast<__mmask16>((1u << n) - 1u), f = static_cast<__mmask16>(flat);
+  const __m512 va = _mm512_maskz_loadu_ps(m, a), vb = _mm512_maskz_loadu_ps(m, b), vc = _mm512_maskz_loadu_ps(m, c);
+  _mm512_mask_storeu_ps(f0, m, _mm512_mask_blend_ps(f, va, vc));
+  _mm512_mask_storeu_ps(d1, m, _mm512_maskz_sub_ps(static_cast<__mmask16>(~f), vb, va));
+  _mm512_mask_storeu_ps(d2, m, _mm512_maskz_sub_ps(static_cast<__mmask16>(~f), vc, va));
+}
+
 // The varyings of t's vertices, ready for shade_block.
-template <class P>
+template <class P, bool Wide = false>
 XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varyings(const RasterJob& job,
                                                                                   const SetupTri& t) {
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -730,6 +744,15 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
       // and it has no vertex 2; a point's planes a1 and a2 are zero.
       if (t.kind != PrimKind::point) tv.w1 = b[-1];
       if (t.kind == PrimKind::triangle) tv.w2 = c[-1];
+    }
+    if constexpr (Wide && K <= kLanes) {
+      constexpr uint32_t flat = [] {
+        uint32_t bits = 0;
+        for (int k = 0; k < K; ++k) bits |= uint32_t(program_interpolation<P>(k) == Interp::flat) << k;
+        return bits;
+      }();
+      vary_planes_avx512(a, b, c, K, flat, tv.f0, tv.d1, tv.d2);
+      return tv;
     }
     for (int k = 0; k < K; ++k) {
       if (program_interpolation<P>(k) == Interp::flat) {
@@ -1358,7 +1381,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
   if (x1 - bx0 < 16 && y1 - by0 < 16 &&
       small_coverage<Wide>(t, bx0, by0, x0, y0, x1, y1, unclipped_box(t, *job.sp, rx0, ry0, rx1, ry1), small, blocks)) {
     if (!blocks) return;  // its varyings unread
-    const TriVaryings<K> tv = make_varyings<P>(job, t);
+    const TriVaryings<K> tv = make_varyings<P, Wide>(job, t);
     for (uint32_t m = blocks; m; m &= m - 1) {  // raster order: row by row, lowest bit first
       const int j = __builtin_ctz(m);
       raster_block<P, Scalar, Wide>(job, prog, t, tv, OneTri<K>{t, tv}, bx0 + 4 * (j & 3), by0 + 4 * (j >> 2), small[j],
@@ -1368,7 +1391,7 @@ XH_INLINE void raster_triangle(const RasterJob& job, const P& prog, const SetupT
     return;
   }
 
-  const TriVaryings<K> tv = make_varyings<P>(job, t);
+  const TriVaryings<K> tv = make_varyings<P, Wide>(job, t);
   // The reference path keeps OneTri (tracing reads its triangle).
   using Whole = std::conditional_t<Scalar || kBatchQuads<P, Scalar>, OneTri<K>, BroadcastTri<K>>;
   const Whole whole(OneTri<K>{t, tv});
@@ -1439,7 +1462,7 @@ XH_INLINE void raster_point(const RasterJob& job, const P& prog, const SetupTri&
   const int x0 = std::max<int>(t.x0, rx0), x1 = std::min<int>(t.x1, rx1);
   const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
-  const TriVaryings<K> tv = make_varyings<P>(job, t);
+  const TriVaryings<K> tv = make_varyings<P, Wide>(job, t);
   for (int by = y0 & ~3; by <= y1; by += 4) {
     for (int bx = x0 & ~3; bx <= x1; bx += 4) {
       shade_block_outlined<P, Scalar, Wide>(job, prog, t, tv, BlockPlace{bx, by}, rect_mask(bx, by, x0, y0, x1, y1), counters);
@@ -1457,7 +1480,7 @@ XH_INLINE void raster_line(const RasterJob& job, const P& prog, const SetupTri& 
   const int x0 = std::max<int>(t.x0, rx0), x1 = std::min<int>(t.x1, rx1);
   const int y0 = std::max<int>(t.y0, ry0), y1 = std::min<int>(t.y1, ry1);
   if (x0 > x1 || y0 > y1) return;
-  const TriVaryings<K> tv = make_varyings<P>(job, t);
+  const TriVaryings<K> tv = make_varyings<P, Wide>(job, t);
   // Major axis u (x for x-major), minor axis v.
   const bool xm = t.xmajor;
   const int u0 = xm ? x0 : y0, u1 = xm ? x1 : y1;
