@@ -70,9 +70,13 @@ XH_INLINE uint32_t bit_span(int lo, int hi, int unit) {
 // in every row, rows y0 - by ... y1 - by, as bit ranges. (A loop over the lanes was 6% of
 // rim's tile samples at 512x512: in a dense mesh most blocks a triangle touches straddle
 // its box.)
+// The two halves: the lanes of a block at column bx whose pixel column is in [x0, x1], and
+// of one at row by whose pixel row is in [y0, y1].
+XH_INLINE uint32_t column_mask(int bx, int x0, int x1) { return bit_span(x0 - bx, x1 - bx + 1, 1) * 0x1111u; }
+XH_INLINE uint32_t row_mask(int by, int y0, int y1) { return bit_span(y0 - by, y1 - by + 1, 4); }
 XH_INLINE uint32_t rect_mask(int bx, int by, int x0, int y0, int x1, int y1) {
   if (bx >= x0 && by >= y0 && bx + 3 <= x1 && by + 3 <= y1) return 0xFFFFu;  // most blocks
-  return (bit_span(x0 - bx, x1 - bx + 1, 1) * 0x1111u) & bit_span(y0 - by, y1 - by + 1, 4);
+  return column_mask(bx, x0, x1) & row_mask(by, y0, y1);
 }
 
 // Helper lanes (GLSL 4.50 §7.1 gl_HelperInvocation): the fragment stage runs on whole 2x2
@@ -752,16 +756,16 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
         return bits;
       }();
       vary_planes_avx512(a, b, c, K, flat, tv.f0, tv.d1, tv.d2);
-      return tv;
-    }
-    for (int k = 0; k < K; ++k) {
-      if (program_interpolation<P>(k) == Interp::flat) {
-        tv.f0[k] = pv[k];
-        tv.d1[k] = tv.d2[k] = 0.0f;
-      } else {
-        tv.f0[k] = a[k];
-        tv.d1[k] = b[k] - a[k];
-        tv.d2[k] = c[k] - a[k];
+    } else {
+      for (int k = 0; k < K; ++k) {
+        if (program_interpolation<P>(k) == Interp::flat) {
+          tv.f0[k] = pv[k];
+          tv.d1[k] = tv.d2[k] = 0.0f;
+        } else {
+          tv.f0[k] = a[k];
+          tv.d1[k] = b[k] - a[k];
+          tv.d2[k] = c[k] - a[k];
+        }
       }
     }
   }
@@ -1021,8 +1025,9 @@ struct PixelPack {
   // test took four shifts and read-modify-writes of 64-bit rows: 8% of the tile function's
   // samples on the 100k-triangle torus at 1080p.)
   uint16_t pending[kTileSize / 4][kTileSize / 4] = {};
-  // The blocks of `pending` marked since the last flush, which clears them (one per block
-  // added, a few a group: the pixels' 16 blocks, one by one, cost more).
+  // The blocks of `pending` marked since the last flush, which clears them (a few a group:
+  // the pixels' 16 blocks, one by one, cost more). One entry per block added (per pixel on
+  // the generic path): at most 16 a group, and the rest of a block flush_full carries over.
   uint16_t* marked[2 * kLanes] = {};
   int num_marked = 0;
   int most = kPackMost;              // blocks with at most this many pixels are packed (0: none)
@@ -1066,7 +1071,7 @@ struct PixelPack {
       py[n] = y;
       slot[n] = slots - 1;
       ++n;
-      mark_pending(x & ~3, y & ~3, 1u << i);
+      mark_pending(bx, by, 1u << i);
     }
   }
   XH_INLINE void new_slot(const SetupTri& t, const TriVaryings<K>& tv) {
@@ -1324,13 +1329,13 @@ XH_INLINE bool small_coverage(const SetupTri& t, int bx0, int by0, int x0, int y
   }
   v16i step[3];
   lane_steps(t, step);
-  // The lanes of each block column and block row inside [x0, x1] x [y0, y1] (rect_mask,
-  // split): once per triangle, not per block (rect_mask in the loop was 5% of the tile
+  // The lanes of each block column and block row inside [x0, x1] x [y0, y1] (rect_mask's
+  // halves): once per triangle, not per block (rect_mask in the loop was 5% of the tile
   // function's samples on the 100k torus at 1080p, where a triangle touches four blocks).
   uint32_t column[4], row[4];
   for (int i = 0; i < 4; ++i) {
-    column[i] = own_box ? 0xFFFFu : bit_span(x0 - bx0 - 4 * i, x1 - bx0 - 4 * i + 1, 1) * 0x1111u;
-    row[i] = own_box ? 0xFFFFu : bit_span(y0 - by0 - 4 * i, y1 - by0 - 4 * i + 1, 4);
+    column[i] = own_box ? 0xFFFFu : column_mask(bx0 + 4 * i, x0, x1);
+    row[i] = own_box ? 0xFFFFu : row_mask(by0 + 4 * i, y0, y1);
   }
   blocks = 0;
   for (int r = 0, by = by0; by <= y1; by += 4, ++r) {
