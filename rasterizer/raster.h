@@ -712,20 +712,22 @@ XH_INLINE void shade_block(const RasterJob& job, const P& prog, const Tri& tri, 
 
 // f0, d1 and d2 of make_varyings for the n <= 16 varyings of vertices a, b and c, three
 // vectors each (AVX-512, masked to the n): `flat` has bit k for each flat varying k (f0 =
-// pv[k] = c[k], d1 = d2 = +0). The same IEEE subtractions as the scalar loop, so the same
-// bits. (The scalar loop, 27 loads, subtractions and stores a triangle for toon's nine,
-// was 3.5% of the tile function's samples on the 100k torus at 1080p.)
+// pv[k], the provoking vertex's, d1 = d2 = +0). The same IEEE subtractions as the scalar
+// loop, so the same bits. (The scalar loop, 27 loads, subtractions and stores a triangle
+// for toon's nine, was 3.5% of the tile function's samples on the 100k torus at 1080p.)
 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl"))) inline void vary_planes_avx512(
-    const float* a, const float* b, const float* c, int n, uint32_t flat, float* f0, float* d1, float* d2) {
+    const float* a, const float* b, const float* c, const float* pv, int n, uint32_t flat, float* f0, float* d1,
+    float* d2) {
   const __mmask16 m = static_cast<__mmask16>((1u << n) - 1u), f = static_cast<__mmask16>(flat);
   const __m512 va = _mm512_maskz_loadu_ps(m, a), vb = _mm512_maskz_loadu_ps(m, b), vc = _mm512_maskz_loadu_ps(m, c);
-  _mm512_mask_storeu_ps(f0, m, _mm512_mask_blend_ps(f, va, vc));
+  const __m512 vp = pv == c ? vc : _mm512_maskz_loadu_ps(m, pv);  // make_varyings' pv is c: folded
+  _mm512_mask_storeu_ps(f0, m, _mm512_mask_blend_ps(f, va, vp));
   _mm512_mask_storeu_ps(d1, m, _mm512_maskz_sub_ps(static_cast<__mmask16>(~f), vb, va));
   _mm512_mask_storeu_ps(d2, m, _mm512_maskz_sub_ps(static_cast<__mmask16>(~f), vc, va));
 }
 
-// The varyings of t's vertices, ready for shade_block.
-template <class P, bool Wide = false>
+// The varyings of t's vertices, ready for shade_block (Wide: the AVX-512 tile function's).
+template <class P, bool Wide>
 XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varyings(const RasterJob& job,
                                                                                   const SetupTri& t) {
   constexpr int K = float_count<fragment_in<P>::template type>();
@@ -755,7 +757,7 @@ XH_INLINE TriVaryings<float_count<fragment_in<P>::template type>()> make_varying
         for (int k = 0; k < K; ++k) bits |= uint32_t(program_interpolation<P>(k) == Interp::flat) << k;
         return bits;
       }();
-      vary_planes_avx512(a, b, c, K, flat, tv.f0, tv.d1, tv.d2);
+      vary_planes_avx512(a, b, c, pv, K, flat, tv.f0, tv.d1, tv.d2);
     } else {
       for (int k = 0; k < K; ++k) {
         if (program_interpolation<P>(k) == Interp::flat) {
