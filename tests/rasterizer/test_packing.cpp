@@ -8,6 +8,8 @@
 // same test, with the derivatives in the outputs.
 #include <gtest/gtest.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -89,8 +91,10 @@ struct Result {
   int lit = 0;  // pixels with an id
 };
 
+// `masked_from`: the triangles from this vertex on are drawn in a second draw with depth
+// writes off (glDepthMask(GL_FALSE)), tested against what the first wrote.
 template <class Probe>
-Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex>& v) {
+Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex>& v, size_t masked_from = SIZE_MAX) {
   const int w = 100, h = 80;
   Renderer r(threads);
   r.set_shading_path(path);
@@ -103,7 +107,14 @@ Result run(int threads, ShadingPath path, Isa isa, const std::vector<ProbeVertex
   s.depth_func = CompareFunc::lequal;
   s.blend[0] = BlendState::alpha();  // order-dependent: over is not commutative
   s.blend[2] = BlendState::alpha();
-  draw(r, s, t.fb, Probe{}, v);
+  if (masked_from >= v.size()) {
+    draw(r, s, t.fb, Probe{}, v);
+  } else {
+    const auto from = v.begin() + static_cast<std::ptrdiff_t>(masked_from);
+    draw(r, s, t.fb, Probe{}, std::vector<ProbeVertex>(v.begin(), from));
+    s.depth_write = false;
+    draw(r, s, t.fb, Probe{}, std::vector<ProbeVertex>(from, v.end()));
+  }
   Result res{hash(color), hash(ids), hash(hdr), hash(depth), r.last_draw(), 0};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) res.lit += ids.texels<uint32_t>()[size_t(y) * ids.pitch() + x] != 0;
@@ -144,6 +155,32 @@ TEST(PixelPacking, CrowdedSmallTrianglesGiveTheReferenceBytes) {
   expect_reference_bytes<PackProbe>(false, 1.0 / 3.0);
   expect_reference_bytes<PackProbe>(true, 0.5);
 }
+// A draw with depth writes off (GL 4.5 §17.4.2, DepthMask) still tests against the depth
+// buffer and must leave it as it was, where the fast path tests blocks before packing
+// their pixels: the first 20000 triangles with depth writes, the last 10000 without,
+// against the reference path.
+TEST(PixelPacking, DepthMaskedDrawOfManyPrimitivesGivesTheReferenceBytes) {
+  const std::vector<ProbeVertex> v = crowd(30000, true);
+  const size_t split = 3 * 20000;
+  const Result ref = run<PackProbe>(1, ShadingPath::scalar, Isa::generic, v, split);
+  const Result unmasked = run<PackProbe>(1, ShadingPath::scalar, Isa::generic, v);
+  ASSERT_NE(ref.depth, unmasked.depth) << "the masked draw's triangles would have written depth";
+  ASSERT_GT(ref.stats.early_depth_rejects, 0u) << "the masked draw is tested against the first";
+  for (Isa isa : {Isa::generic, Isa::automatic}) {
+    for (int threads : {1, 2}) {
+      const Result fast = run<PackProbe>(threads, ShadingPath::simd, isa, v, split);
+      const std::string what = std::string(isa == Isa::generic ? "generic" : "automatic") + " build, " +
+                               std::to_string(threads) + " threads";
+      EXPECT_EQ(fast.depth, ref.depth) << what << ": the first draw's depth, unchanged by the second";
+      EXPECT_EQ(fast.color, ref.color) << what;
+      EXPECT_EQ(fast.ids, ref.ids) << what;
+      EXPECT_EQ(fast.hdr, ref.hdr) << what;
+      EXPECT_EQ(fast.stats.early_depth_rejects, ref.stats.early_depth_rejects) << what;
+      EXPECT_LT(fast.stats.blocks, ref.stats.blocks) << what << ": the pixels were packed";
+    }
+  }
+}
+
 // A program that declares its fragment stage costly packs the pixels of tiles with fewer
 // primitives too (raster.h kPackTileMinCostly): here 400 small triangles, under 256 in each
 // of the four tiles (the 100x80 target's tiles cover 4096, 2304, 1024 and 576 pixels). The
