@@ -81,6 +81,7 @@ struct RenderOptions {
   std::string stats_json;          // render --stats-json FILE
   std::string backend = "cpu";     // cpu | gl
   std::string gl_device = "auto";  // auto | software
+  std::string gl_heap = "pinned";  // bench: pinned | default (glibc's malloc thresholds for llvmpipe)
   std::string probe;               // render --probe X,Y
 };
 
@@ -715,11 +716,15 @@ int bench(RenderOptions& o, int frames, bool json) {
   check_scene_options(o);
   if (frames < 1 || frames > 100000) throw xh::Error("--frames " + std::to_string(frames) + " is outside 1..100000");
   if (o.backend != "cpu" && o.backend != "gl" && o.backend != "both") throw xh::Error("--backend '" + o.backend + "': expected cpu, gl or both");
+  if (o.gl_heap != "pinned" && o.gl_heap != "default") throw xh::Error("--gl-heap '" + o.gl_heap + "': expected pinned or default");
   const bool cpu = o.backend != "gl", use_gl = o.backend != "cpu";
 #if CROSSHATCH_HAS_GL
   std::unique_ptr<xh::GlRenderer> gl;
   if (use_gl) {
-    xh::steady_heap_for_benchmark();  // before the context: llvmpipe at its best in every run
+    // Before the context: llvmpipe at its best in every run (context.h). `default` leaves
+    // glibc's thresholds alone, as an application that never calls mallopt has them: how
+    // fast llvmpipe is there (on a 2-core VM, up to 2.1x slower on the 100k torus at 1080p).
+    if (o.gl_heap == "pinned") xh::steady_heap_for_benchmark();
     gl = make_gl(o);
   }
 #else
@@ -780,8 +785,10 @@ int bench(RenderOptions& o, int frames, bool json) {
   if (json) {
     std::printf("{\n  \"scene\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"frames\": %d,\n", xh::json_escape(o.scene).c_str(), w,
                 h, setup.loaded.mesh.triangle_count(), frames);
-    std::printf("  \"machine\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gl\": \"%s\",\n  \"filters\": [\n",
+    std::printf("  \"machine\": \"%s\", \"simd\": \"%s\", \"threads\": %d, \"gl\": \"%s\",",
                 xh::json_escape(machine_line()).c_str(), isa, renderer.threads(), xh::json_escape(gl_name).c_str());
+    if (use_gl) std::printf(" \"gl_heap\": \"%s\",", o.gl_heap.c_str());
+    std::printf("\n  \"filters\": [\n");
     for (size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       std::printf("    {\"filter\": \"%s\"", r.name.c_str());
@@ -801,7 +808,7 @@ int bench(RenderOptions& o, int frames, bool json) {
   std::printf("crosshatch bench: %s %dx%d, %zu triangles, %d frames after one warm-up, median (min-max) ms\n", o.scene.c_str(), w, h,
               setup.loaded.mesh.triangle_count(), frames);
   std::printf("  machine: %s; CPU pipeline %d threads, %s%s%s\n", machine_line().c_str(), renderer.threads(), isa,
-              use_gl ? "; GL: " : "", gl_name.c_str());
+              use_gl ? "; GL: " : "", use_gl ? (gl_name + ", heap " + o.gl_heap).c_str() : "");
   for (const Row& r : rows) {
     std::printf("  %-24s", r.name.c_str());
     if (cpu) std::printf(" cpu %8.2f (%.2f-%.2f)", r.cpu.median(), r.cpu.min(), r.cpu.max());
@@ -925,6 +932,10 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--frames", bench_frames, "timed frames per filter and backend")->capture_default_str();
   bench_cmd->add_option("--backend", bo.backend, "cpu, gl or both (alternate frames, and the ratio)")->capture_default_str();
   bench_cmd->add_option("--gl-device", bo.gl_device, "auto or software")->capture_default_str();
+  bench_cmd->add_option("--gl-heap", bo.gl_heap,
+                        "pinned (glibc's malloc thresholds fixed before the GL context: llvmpipe at its best in every run) or "
+                        "default (left alone, as an application that never calls mallopt has them)")
+      ->capture_default_str();
   bench_cmd->add_flag("--json", bench_json, "print JSON instead of the table");
   try {
     app.parse(argc, argv);

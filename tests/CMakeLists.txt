@@ -150,9 +150,14 @@ add_test(NAME cli.bench_bad_frames COMMAND crosshatch bench --frames 0)
 set_tests_properties(cli.bench_bad_frames PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.bench_bad_backend COMMAND crosshatch bench --backend metal)
 set_tests_properties(cli.bench_bad_backend PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bench_bad_gl_heap COMMAND crosshatch bench --gl-heap huge --size 64x48 --frames 1)
+set_tests_properties(cli.bench_bad_gl_heap PROPERTIES WILL_FAIL TRUE)
 if(TARGET crosshatch_gl)
   add_test(NAME cli.bench_both COMMAND crosshatch bench torus:60x50 --filter toon --size 128x96 --frames 2 --backend both --gl-device software)
-  set_tests_properties(cli.bench_both PROPERTIES PASS_REGULAR_EXPRESSION "gl/cpu [0-9.]+x" SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 core context")
+  set_tests_properties(cli.bench_both PROPERTIES PASS_REGULAR_EXPRESSION "heap pinned.*gl/cpu [0-9.]+x" SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 core context")
+  # llvmpipe with glibc's malloc thresholds left alone, as an application has them.
+  add_test(NAME cli.bench_gl_heap_default COMMAND crosshatch bench torus:60x50 --filter toon --size 128x96 --frames 2 --backend gl --gl-device software --gl-heap default --json)
+  set_tests_properties(cli.bench_gl_heap_default PROPERTIES PASS_REGULAR_EXPRESSION "\"gl_heap\": \"default\".*\"gl_ms\"" SKIP_REGULAR_EXPRESSION "no OpenGL 4.5 core context")
 endif()
 
 # Per-pass counters (issue 9's --stats): printed, and written whole as JSON.
