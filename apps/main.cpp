@@ -807,8 +807,9 @@ int bench(RenderOptions& o, int frames, bool json) {
   }
   std::printf("crosshatch bench: %s %dx%d, %zu triangles, %d frames after one warm-up, median (min-max) ms\n", o.scene.c_str(), w, h,
               setup.loaded.mesh.triangle_count(), frames);
-  std::printf("  machine: %s; CPU pipeline %d threads, %s%s%s\n", machine_line().c_str(), renderer.threads(), isa,
-              use_gl ? "; GL: " : "", use_gl ? (gl_name + ", heap " + o.gl_heap).c_str() : "");
+  const std::string gl_line = use_gl ? "; GL: " + gl_name + ", heap " + o.gl_heap : "";
+  std::printf("  machine: %s; CPU pipeline %d threads, %s%s\n", machine_line().c_str(), renderer.threads(), isa,
+              gl_line.c_str());
   for (const Row& r : rows) {
     std::printf("  %-24s", r.name.c_str());
     if (cpu) std::printf(" cpu %8.2f (%.2f-%.2f)", r.cpu.median(), r.cpu.min(), r.cpu.max());
